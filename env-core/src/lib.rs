@@ -1,0 +1,19 @@
+//! # tetherfly-core
+//!
+//! The simulation core of tetherfly: a small tethered glider (6-DOF rigid body, or the paper's
+//! control-design model), its tether, the ground station (slide launcher on rails, winch, soft
+//! mass-spring tensioner) and the wind, with the paper's hierarchical controller as the reference
+//! policy. The specification is L. Fagiano et al., "Autonomous Take-Off and Flight of a Tethered
+//! Aircraft for Airborne Wind Energy", IEEE TCST 2017; equation numbers in this crate are that
+//! paper's.
+//!
+//! Conventions: SI units, with the unit in every dimensional name; dynamics in NED with body FRD
+//! and ZYX Euler angles; positions presented in the paper's (X, Y, Z) = (N, E, -D) frame with Z
+//! the altitude. See [`frames`] and `docs/model.md`.
+
+pub mod error;
+pub mod frames;
+pub mod measurements;
+pub mod rng;
+
+pub use error::{Error, ParamError};
