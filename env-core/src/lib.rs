@@ -11,9 +11,14 @@
 //! and ZYX Euler angles; positions presented in the paper's (X, Y, Z) = (N, E, -D) frame with Z
 //! the altitude. See [`frames`] and `docs/model.md`.
 
+pub mod aircraft;
+pub mod controller;
 pub mod error;
 pub mod frames;
 pub mod measurements;
 pub mod rng;
+pub mod sensors;
+pub mod tether;
+pub mod trim;
 
 pub use error::{Error, ParamError};

@@ -1,0 +1,181 @@
+//! Actuators: control-surface servos and the propeller/motor.
+
+use super::params::{PropulsionParams, ServoParams};
+
+/// Exact discrete gain of a first-order lag over one step: 1 - exp(-dt / tau) (1 for tau = 0).
+fn lag_gain(dt_s: f64, tau_s: f64) -> f64 {
+    if tau_s <= 0.0 {
+        1.0
+    } else {
+        1.0 - (-dt_s / tau_s).exp()
+    }
+}
+
+/// A servo: optional first-order lag, then second order with rate and position limits
+/// (model-parameters.md 6), advanced with semi-implicit Euler.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Servo {
+    p: ServoParams,
+    lag_gain: f64,
+    lagged_command_rad: f64,
+    position_rad: f64,
+    rate_rad_s: f64,
+}
+
+impl Servo {
+    pub fn new(p: &ServoParams, dt_s: f64) -> Self {
+        Self {
+            p: p.clone(),
+            lag_gain: lag_gain(dt_s, p.lag_time_constant_s),
+            lagged_command_rad: 0.0,
+            position_rad: 0.0,
+            rate_rad_s: 0.0,
+        }
+    }
+
+    /// Advances by `dt_s` toward `command_rad`; returns the deflection.
+    #[inline]
+    pub fn step(&mut self, command_rad: f64, dt_s: f64) -> f64 {
+        let lim = self.p.position_limit_rad;
+        self.lagged_command_rad +=
+            self.lag_gain * (command_rad.clamp(-lim, lim) - self.lagged_command_rad);
+        let wn = self.p.natural_frequency_rad_s;
+        let accel = wn * wn * (self.lagged_command_rad - self.position_rad)
+            - 2.0 * self.p.damping_ratio * wn * self.rate_rad_s;
+        let rl = self.p.rate_limit_rad_s;
+        self.rate_rad_s = (self.rate_rad_s + accel * dt_s).clamp(-rl, rl);
+        self.position_rad += self.rate_rad_s * dt_s;
+        if self.position_rad.abs() >= lim {
+            self.position_rad = self.position_rad.clamp(-lim, lim);
+            self.rate_rad_s = 0.0;
+        }
+        self.position_rad
+    }
+
+    pub fn position_rad(&self) -> f64 {
+        self.position_rad
+    }
+
+    /// Puts the servo at rest at `position_rad`.
+    pub fn set_position(&mut self, position_rad: f64) {
+        self.position_rad = position_rad;
+        self.lagged_command_rad = position_rad;
+        self.rate_rad_s = 0.0;
+    }
+}
+
+/// Propeller and motor. The controller commands a thrust u_m (N, the paper's input); the motor
+/// controller sets the throttle for that static thrust, dt^2 = u_m / T_s, behind a first-order
+/// lag; the delivered thrust T = T_s (dt^2 - (V / V0)^2) falls with airspeed (Beard & McLain,
+/// 1st ed.), is never negative (a freewheeling propeller) and never exceeds the shaft power.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Propulsion {
+    p: PropulsionParams,
+    lag_gain: f64,
+    static_thrust_n: f64,
+}
+
+impl Propulsion {
+    pub fn new(p: &PropulsionParams, dt_s: f64) -> Self {
+        Self {
+            p: p.clone(),
+            lag_gain: lag_gain(dt_s, p.lag_time_constant_s),
+            static_thrust_n: 0.0,
+        }
+    }
+
+    /// Advances the throttle toward `command_n` and returns the thrust (N) at `airspeed_m_s`.
+    #[inline]
+    pub fn step(&mut self, command_n: f64, airspeed_m_s: f64) -> f64 {
+        let cmd = command_n.clamp(0.0, self.p.static_thrust_n);
+        self.static_thrust_n += self.lag_gain * (cmd - self.static_thrust_n);
+        self.thrust_n(airspeed_m_s)
+    }
+
+    /// Thrust (N) at the current throttle and `airspeed_m_s`.
+    #[inline]
+    pub fn thrust_n(&self, airspeed_m_s: f64) -> f64 {
+        let v = airspeed_m_s.max(0.0);
+        let v0 = self.p.zero_thrust_speed_m_s;
+        let t = (self.static_thrust_n - self.p.static_thrust_n * (v * v) / (v0 * v0)).max(0.0);
+        if v > 0.0 {
+            t.min(self.p.max_power_w / v)
+        } else {
+            t
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn servo_tracks_and_respects_limits() {
+        let dt = 1e-3;
+        let mut s = Servo::new(&ServoParams::default(), dt);
+        let mut max_rate: f64 = 0.0;
+        let mut last = 0.0;
+        for _ in 0..1000 {
+            let pos = s.step(0.1, dt);
+            max_rate = max_rate.max((pos - last).abs() / dt);
+            last = pos;
+        }
+        assert!(
+            (s.position_rad() - 0.1).abs() < 1e-4,
+            "settles on the command"
+        );
+        assert!(
+            max_rate <= ServoParams::default().rate_limit_rad_s + 1e-9,
+            "rate limit {max_rate}"
+        );
+        for _ in 0..2000 {
+            s.step(5.0, dt);
+        }
+        assert!(
+            (s.position_rad() - ServoParams::default().position_limit_rad).abs() < 1e-12,
+            "position limit"
+        );
+    }
+
+    #[test]
+    fn servo_lag_slows_the_response() {
+        let dt = 1e-3;
+        let fast = ServoParams::default();
+        let slow = ServoParams {
+            lag_time_constant_s: 0.3,
+            ..ServoParams::default()
+        };
+        let (mut a, mut b) = (Servo::new(&fast, dt), Servo::new(&slow, dt));
+        for _ in 0..300 {
+            a.step(0.1, dt);
+            b.step(0.1, dt);
+        }
+        // After one lag time constant the lagged servo is near 1 - 1/e of the step.
+        assert!(a.position_rad() > 0.099);
+        assert!(
+            (b.position_rad() / 0.1 - (1.0 - (-1.0f64).exp())).abs() < 0.1,
+            "{}",
+            b.position_rad()
+        );
+    }
+
+    #[test]
+    fn thrust_falls_with_airspeed_and_saturates() {
+        let mut p = Propulsion::new(&PropulsionParams::default(), 1e-3);
+        for _ in 0..2000 {
+            p.step(100.0, 0.0);
+        }
+        assert!(
+            (p.thrust_n(0.0) - 20.0).abs() < 1e-9,
+            "static thrust saturates at 20 N"
+        );
+        assert!((p.thrust_n(13.0) - 20.0 * (1.0 - (13.0f64 / 30.0).powi(2))).abs() < 1e-9);
+        assert!(p.thrust_n(16.0) <= 290.0 / 16.0 + 1e-12, "power cap");
+        assert_eq!(p.thrust_n(31.0), 0.0, "no negative thrust");
+        for _ in 0..2000 {
+            p.step(-5.0, 13.0);
+        }
+        assert_eq!(p.thrust_n(13.0), 0.0);
+    }
+}
