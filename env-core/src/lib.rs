@@ -11,6 +11,7 @@
 //! and ZYX Euler angles; positions presented in the paper's (X, Y, Z) = (N, E, -D) frame with Z
 //! the altitude. See [`frames`] and `docs/model.md`.
 
+pub mod controller;
 pub mod error;
 pub mod frames;
 pub mod measurements;
