@@ -85,7 +85,8 @@ mod tests {
 
     #[test]
     fn range_error_names_field_value_and_range() {
-        let e = check_range("aircraft.mass_kg", -1.0, 0.1, 20.0, "kg").unwrap_err();
+        let e = check_range("aircraft.mass_kg", -1.0, 0.1, 20.0, "kg")
+            .expect_err("-1 kg is out of range");
         assert_eq!(e.field, "aircraft.mass_kg");
         let msg = e.to_string();
         assert!(

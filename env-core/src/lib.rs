@@ -13,6 +13,7 @@
 
 pub mod error;
 pub mod frames;
+pub mod ground_station;
 pub mod measurements;
 pub mod rng;
 
