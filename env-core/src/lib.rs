@@ -15,6 +15,7 @@ pub mod aircraft;
 pub mod controller;
 pub mod error;
 pub mod frames;
+pub mod ground_station;
 pub mod measurements;
 pub mod rng;
 pub mod sensors;
