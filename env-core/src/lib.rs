@@ -15,5 +15,6 @@ pub mod error;
 pub mod frames;
 pub mod measurements;
 pub mod rng;
+pub mod wind;
 
 pub use error::{Error, ParamError};
