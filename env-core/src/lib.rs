@@ -17,9 +17,13 @@ pub mod error;
 pub mod frames;
 pub mod ground_station;
 pub mod measurements;
+pub mod metrics;
+pub mod mission;
 pub mod rng;
 pub mod sensors;
+pub mod sim;
 pub mod tether;
 pub mod trim;
+pub mod wind;
 
 pub use error::{Error, ParamError};

@@ -9,7 +9,7 @@ pub mod params;
 pub mod simplified;
 
 pub use params::{AeroParams, AircraftParams, AirframeParams, PropulsionParams, ServoParams};
-pub use simplified::{SimplifiedAircraft, SimplifiedParams};
+pub use simplified::{SimplifiedAircraft, SimplifiedParams, SimplifiedState};
 
 use crate::controller::ControlInputs;
 use crate::error::ParamError;

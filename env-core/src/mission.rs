@@ -1,0 +1,240 @@
+//! The mission runner: the whole system from standstill on the slide, flown by the paper's
+//! controller at 50 Hz, the ground station launching on its own; records at 50 Hz every signal
+//! the paper plots (Figs. 5, 10-13).
+
+use crate::controller::{
+    CONTROL_PERIOD_S, ControllerParams, HighLevelOutput, Phase, ReferenceController,
+};
+use crate::error::{Error, ParamError, check_range};
+use crate::frames::Vec3;
+use crate::sim::{Contact, Events, SimParams, Simulation};
+use serde::{Deserialize, Serialize};
+
+/// A mission: the system, the controller and how long to fly.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MissionParams {
+    pub sim: SimParams,
+    pub controller: ControllerParams,
+    /// Simulated duration (s). (default: 120)
+    pub duration_s: f64,
+}
+
+impl Default for MissionParams {
+    fn default() -> Self {
+        Self {
+            sim: SimParams::default(),
+            controller: ControllerParams::default(),
+            duration_s: 120.0,
+        }
+    }
+}
+
+impl MissionParams {
+    /// The paper's mission in a named wind preset: the controller's take-off course is the
+    /// rails' direction, as the aircraft estimates it on the slide.
+    pub fn preset(wind: &str) -> Result<Self, ParamError> {
+        let mut p = Self::default();
+        p.sim.wind = crate::wind::WindParams::preset(wind, p.sim.takeoff_course_rad)?;
+        Ok(p)
+    }
+
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_range("duration_s", self.duration_s, 0.0, 36_000.0, "s")?;
+        self.sim.validate()?;
+        self.controller.validate()
+    }
+}
+
+/// One 50 Hz sample of the mission (paper frame, Z up; angles in rad).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct MissionRecord {
+    pub t_s: f64,
+    pub position_xyz_m: [f64; 3],
+    pub velocity_xyz_m_s: [f64; 3],
+    pub course_rad: f64,
+    pub course_ref_rad: f64,
+    pub roll_rad: f64,
+    pub roll_ref_rad: f64,
+    pub pitch_rad: f64,
+    pub pitch_ref_rad: f64,
+    pub yaw_rad: f64,
+    pub altitude_ref_m: f64,
+    pub airspeed_m_s: f64,
+    pub airspeed_ref_m_s: f64,
+    pub alpha_rad: f64,
+    pub aileron_rad: f64,
+    pub elevator_rad: f64,
+    /// Thrust delivered (N); the command is `thrust_cmd_n`.
+    pub thrust_n: f64,
+    pub thrust_cmd_n: f64,
+    pub distance_m: f64,
+    pub tether_length_m: f64,
+    pub spring_compression_m: f64,
+    pub slack_length_m: f64,
+    pub tether_tension_n: f64,
+    pub tether_out_m: f64,
+    pub winch_speed_m_s: f64,
+    pub winch_speed_ref_m_s: f64,
+    pub slide_position_m: f64,
+    pub slide_speed_m_s: f64,
+    /// Controller phase code ([`Phase::code`]).
+    pub phase: u8,
+    /// Active target (0 = p^I, 1 = p^II, -1 = none).
+    pub active_target: i8,
+    pub wind_xyz_m_s: [f64; 3],
+    pub on_slide: bool,
+}
+
+/// Mission events (simulated time, s): the plant's and the controller's.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct MissionEvents {
+    pub plant: Events,
+    /// Take-off detected on board (eq. 17).
+    pub takeoff_detected_s: Option<f64>,
+    /// Safe altitude reached (eq. 26): the transition starts.
+    pub safe_altitude_s: Option<f64>,
+    /// First target switch: the figure-of-eight starts.
+    pub figure_eight_s: Option<f64>,
+}
+
+/// The recorded mission.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MissionLog {
+    pub records: Vec<MissionRecord>,
+    pub events: MissionEvents,
+    pub params: MissionParams,
+    pub seed: u64,
+}
+
+/// Runs the whole system and its controller together, sampling the controller every
+/// `CONTROL_PERIOD_S` (zero-order hold in between). Public so that environments can drive the
+/// same loop step by step.
+#[derive(Debug)]
+pub struct ClosedLoop {
+    pub sim: Simulation,
+    pub controller: ReferenceController,
+    steps_per_sample: u64,
+    last_output: Option<HighLevelOutput>,
+    events: MissionEvents,
+}
+
+impl ClosedLoop {
+    pub fn new(params: &MissionParams, seed: u64) -> Result<Self, ParamError> {
+        params.validate()?;
+        let sim = Simulation::new(&params.sim, seed)?;
+        let controller = ReferenceController::new(&params.controller)?;
+        let steps_per_sample = (CONTROL_PERIOD_S / params.sim.dt_s).round().max(1.0) as u64;
+        Ok(Self {
+            sim,
+            controller,
+            steps_per_sample,
+            last_output: None,
+            events: MissionEvents::default(),
+        })
+    }
+
+    /// Physics steps per controller sample.
+    pub fn steps_per_sample(&self) -> u64 {
+        self.steps_per_sample
+    }
+
+    /// One controller sample: measure, compute, hold for `CONTROL_PERIOD_S`.
+    pub fn sample(&mut self) -> Result<(), Error> {
+        let meas = self.sim.sample_measurements();
+        let (inputs, out) = self.controller.update(&meas, CONTROL_PERIOD_S);
+        self.note_phase(&out);
+        self.sim.set_inputs(inputs);
+        self.last_output = Some(out);
+        for _ in 0..self.steps_per_sample {
+            self.sim.step()?;
+        }
+        self.events.plant = *self.sim.events();
+        Ok(())
+    }
+
+    fn note_phase(&mut self, out: &HighLevelOutput) {
+        let t = self.sim.time_s();
+        if out.phase != Phase::WaitingOnSlide {
+            self.events.takeoff_detected_s.get_or_insert(t);
+        }
+        if matches!(out.phase, Phase::Transition | Phase::FigureEight) {
+            self.events.safe_altitude_s.get_or_insert(t);
+        }
+        if out.phase == Phase::FigureEight {
+            self.events.figure_eight_s.get_or_insert(t);
+        }
+    }
+
+    pub fn last_output(&self) -> Option<&HighLevelOutput> {
+        self.last_output.as_ref()
+    }
+
+    pub fn events(&self) -> &MissionEvents {
+        &self.events
+    }
+
+    /// The current state as a log record.
+    pub fn record(&self) -> MissionRecord {
+        let s = self.sim.snapshot();
+        let out = self.last_output;
+        let v = Vec3::from(s.velocity_xyz_m_s);
+        let inputs = self.sim.inputs();
+        MissionRecord {
+            t_s: s.t_s,
+            position_xyz_m: s.position_xyz_m,
+            velocity_xyz_m_s: s.velocity_xyz_m_s,
+            course_rad: v.y.atan2(v.x),
+            course_ref_rad: out.map_or(0.0, |o| o.course_ref_rad),
+            roll_rad: s.roll_rad,
+            roll_ref_rad: out.map_or(0.0, |o| o.refs.roll_rad),
+            pitch_rad: s.pitch_rad,
+            pitch_ref_rad: out.map_or(0.0, |o| o.refs.pitch_rad),
+            yaw_rad: s.yaw_rad,
+            altitude_ref_m: out.map_or(0.0, |o| o.altitude_ref_m),
+            airspeed_m_s: s.airspeed_m_s,
+            airspeed_ref_m_s: out.map_or(0.0, |o| o.refs.airspeed_m_s),
+            alpha_rad: s.alpha_rad,
+            aileron_rad: s.aileron_rad,
+            elevator_rad: s.elevator_rad,
+            thrust_n: s.thrust_n,
+            thrust_cmd_n: inputs.thrust_n,
+            distance_m: s.distance_m,
+            tether_length_m: s.tether_length_m,
+            spring_compression_m: s.spring_compression_m,
+            slack_length_m: s.slack_m,
+            tether_tension_n: s.tether_tension_n,
+            tether_out_m: s.tether_out_m,
+            winch_speed_m_s: s.winch_speed_m_s,
+            winch_speed_ref_m_s: s.winch_speed_ref_m_s,
+            slide_position_m: s.slide_position_m,
+            slide_speed_m_s: s.slide_speed_m_s,
+            phase: out.map_or(Phase::WaitingOnSlide.code(), |o| o.phase.code()),
+            active_target: out.and_then(|o| o.active_target).map_or(-1, |i| i as i8),
+            wind_xyz_m_s: s.wind_xyz_m_s,
+            on_slide: s.on_slide,
+        }
+    }
+}
+
+/// Flies the mission for `params.duration_s` and records it at the controller's 50 Hz. The run
+/// stops early at a crash (the last record shows it).
+pub fn run_mission(params: &MissionParams, seed: u64) -> Result<MissionLog, Error> {
+    let mut cl = ClosedLoop::new(params, seed)?;
+    let samples = (params.duration_s / CONTROL_PERIOD_S).round() as usize;
+    let mut records = Vec::with_capacity(samples + 1);
+    records.push(cl.record());
+    for _ in 0..samples {
+        cl.sample()?;
+        records.push(cl.record());
+        if cl.sim.contact() == Contact::Crashed {
+            break;
+        }
+    }
+    Ok(MissionLog {
+        records,
+        events: *cl.events(),
+        params: params.clone(),
+        seed,
+    })
+}
