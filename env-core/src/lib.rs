@@ -16,6 +16,7 @@ pub mod controller;
 pub mod error;
 pub mod frames;
 pub mod ground_station;
+pub mod identification;
 pub mod measurements;
 pub mod metrics;
 pub mod mission;

@@ -264,14 +264,14 @@ mod tests {
 
     #[test]
     fn an_eight_crosses_itself_once_and_an_oval_never() {
+        // One lap of a lemniscate, started away from its crossing point.
         let eight: Vec<[f64; 2]> = (0..=200)
             .map(|i| {
-                let t = i as f64 / 200.0 * 2.0 * std::f64::consts::PI;
+                let t = 0.3 + i as f64 / 200.0 * 2.0 * std::f64::consts::PI;
                 [30.0 * t.sin(), 15.0 * (2.0 * t).sin()]
             })
             .collect();
-        // The closing point repeats the first, so the path's two ends touch: count the interior.
-        assert_eq!(self_crossings(&eight[..200]), 1);
+        assert_eq!(self_crossings(&eight), 1);
         let oval: Vec<[f64; 2]> = (0..200)
             .map(|i| {
                 let t = i as f64 / 200.0 * 2.0 * std::f64::consts::PI;

@@ -271,6 +271,7 @@ pub struct Simulation {
     rail_dir_ned: Vec3,
     last_tether: TetherLoads,
     last_wind_ned_m_s: Vec3,
+    tether_attached: bool,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -340,6 +341,7 @@ impl Simulation {
             rail_dir_ned,
             last_tether: TetherLoads::default(),
             last_wind_ned_m_s: Vec3::zeros(),
+            tether_attached: true,
         };
         sim.last_wind_ned_m_s = sim.wind.velocity_ned_m_s(0.0, sim.altitude_m());
         sim.last_tether = sim.tether_loads(&sim.last_wind_ned_m_s.clone());
@@ -395,6 +397,16 @@ impl Simulation {
         let stretch =
             probe.equilibrium_tension_n() * probe.tether_out_m() / p.tether.axial_stiffness_n;
         GroundStation::new(&p.ground_station, distance_m - stretch)
+    }
+
+    /// Releases the tether at the aircraft (the prototype's detach mechanism): from now on the
+    /// line exerts no force on the aircraft and the station sees no tension.
+    pub fn detach_tether(&mut self) {
+        self.tether_attached = false;
+    }
+
+    pub fn tether_attached(&self) -> bool {
+        self.tether_attached
     }
 
     pub fn params(&self) -> &SimParams {
@@ -456,15 +468,17 @@ impl Simulation {
     }
 
     fn tether_loads(&mut self, wind_ned_m_s: &Vec3) -> TetherLoads {
+        if !self.tether_attached {
+            return TetherLoads::default();
+        }
         let gs = &self.gs;
-        let internal = gs.internal_path_m() + 2.0 * gs.spring_compression_m();
         let ends = TetherEnds {
             pulley_ned_m: self.pulley_ned_m(),
             pulley_velocity_ned_m_s: self.rail_dir_ned * gs.slide_speed_m_s(),
             attach_ned_m: self.position_ned_m(),
             attach_velocity_ned_m_s: self.velocity_ned_m_s(),
-            ground_path_m: internal + gs.slide_position_m(),
-            ground_path_rate_m_s: 2.0 * gs.spring_speed_m_s() + gs.slide_speed_m_s(),
+            ground_path_m: gs.ground_path_m(),
+            ground_path_rate_m_s: gs.ground_path_rate_m_s(),
             unwound_m: gs.tether_out_m(),
             unwound_rate_m_s: gs.tether_out_rate_m_s(),
             wind_ned_m_s: *wind_ned_m_s,

@@ -9,8 +9,20 @@
 //! (model-parameters.md 3.2, after Malz et al. 2019) with v_perp the apparent wind at the
 //! aircraft perpendicular to the line.
 //!
-//! [`TetherModel`] is the interface a lumped-mass tether with sag will implement later: it
-//! receives the two ends and the lengths and returns the loads at both ends.
+//! A line that is longer than the chord is not straight: under its weight and drag it sags, and
+//! the sag carries tension. With `sag` on (the default) the quasi-static tension follows the
+//! shallow elastic catenary (Irvine, "Cable Structures", 1981, ch. 2): for a line of unstretched
+//! length L_u over the chord d under the load q per metre perpendicular to the chord,
+//!   L_u (1 + T / EA) = L_ground + d + q^2 d^3 / (24 T^2),
+//! solved for T > 0 by safeguarded Newton iterations. It is the elastic law above when the line is
+//! taut (q^2 d^3 / 24 T^2 -> 0) and gives a small, smoothly falling tension as the slack grows:
+//! 60 m of 1 mm line in a 13 m/s apparent wind hangs at about 3 N with 1 m of slack. The sag is
+//! what makes the real link soft at low tension (the paper's Sec. II-C: "limit the tether sag");
+//! without it the line snaps from exactly zero to its full EA stiffness. Switching it off (or a
+//! weightless line in still air) gives the tension-only elastic line exactly.
+//!
+//! [`TetherModel`] is the interface a lumped-mass tether will implement later: it receives the
+//! two ends and the lengths and returns the loads at both ends.
 
 use crate::error::{ParamError, check_positive, check_range};
 use crate::frames::{G_M_S2, Vec3};
@@ -36,6 +48,9 @@ pub struct TetherParams {
     pub max_length_m: f64,
     /// Air density (kg/m^3). (default: 1.2)
     pub air_density_kg_m3: f64,
+    /// Sag: the quasi-static elastic catenary (see the module docs); off gives the tension-only
+    /// straight line. (default: true)
+    pub sag: bool,
 }
 
 impl Default for TetherParams {
@@ -48,6 +63,7 @@ impl Default for TetherParams {
             drag_coefficient: 1.0,
             max_length_m: 150.0,
             air_density_kg_m3: 1.2,
+            sag: true,
         }
     }
 }
@@ -151,12 +167,17 @@ pub trait TetherModel {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ElasticTether {
     p: TetherParams,
+    /// The last tension, the warm start of the catenary solve (N).
+    last_tension_n: f64,
 }
 
 impl ElasticTether {
     pub fn new(p: &TetherParams) -> Result<Self, ParamError> {
         p.validate()?;
-        Ok(Self { p: p.clone() })
+        Ok(Self {
+            p: p.clone(),
+            last_tension_n: 0.0,
+        })
     }
 
     pub fn params(&self) -> &TetherParams {
@@ -166,6 +187,37 @@ impl ElasticTether {
 
 /// Shortest free length used to scale the line's stiffness (m): keeps EA / L finite.
 const MIN_LENGTH_M: f64 = 0.05;
+
+impl ElasticTether {
+    /// Tension of the shallow elastic catenary: the root T > 0 of
+    /// g(T) = L_u (1 + T / EA) - L_geo - c / T^2 with c = q^2 d^3 / 24 (see the module docs).
+    /// g is increasing and concave, so Newton from the left of the root converges monotonically;
+    /// the iterate is kept positive and the result checked against the residual.
+    fn catenary_tension_n(&self, unwound_m: f64, geo_m: f64, sag_c: f64) -> f64 {
+        let ea = self.p.axial_stiffness_n;
+        let g = |t: f64| unwound_m * (1.0 + t / ea) - geo_m - sag_c / (t * t);
+        // Start at or below the root: the inextensible sag tension when slack, else tiny.
+        let slack = unwound_m - geo_m;
+        let sag_guess = if slack > 0.0 {
+            (sag_c / slack).sqrt()
+        } else {
+            1e-3
+        };
+        let mut t = self.last_tension_n.min(sag_guess).max(1e-9);
+        if g(t) > 0.0 {
+            t = 1e-9;
+        }
+        for _ in 0..60 {
+            let slope = unwound_m / ea + 2.0 * sag_c / (t * t * t);
+            let step = -g(t) / slope;
+            t = (t + step).max(1e-9);
+            if step.abs() <= 1e-10 * (1.0 + t) {
+                break;
+            }
+        }
+        t
+    }
+}
 
 impl TetherModel for ElasticTether {
     #[inline]
@@ -182,20 +234,38 @@ impl TetherModel for ElasticTether {
         let geo = e.ground_path_m + distance;
         let geo_rate = e.ground_path_rate_m_s
             + (e.attach_velocity_ned_m_s - e.pulley_velocity_ned_m_s).dot(&dir);
-        let stretch = geo - e.unwound_m;
         let unwound = e.unwound_m.max(MIN_LENGTH_M);
-        let tension = if stretch > 0.0 {
-            (p.axial_stiffness_n * stretch / unwound
-                + p.unit_damping_n_s * (geo_rate - e.unwound_rate_m_s) / unwound)
-                .max(0.0)
-        } else {
-            0.0
-        };
         let line_length = free_length.max(0.0);
-        let weight = Vec3::new(0.0, 0.0, 0.5 * p.linear_density_kg_m * line_length * G_M_S2);
         // Apparent wind at the aircraft, without its component along the line.
         let v_app = e.wind_ned_m_s - e.attach_velocity_ned_m_s;
         let v_perp = v_app - dir * v_app.dot(&dir);
+        let weight_per_m = Vec3::new(0.0, 0.0, p.linear_density_kg_m * G_M_S2);
+        // The apparent wind grows from the station to the aircraft: the mean of its square
+        // along the line is a third of its square at the aircraft.
+        let drag_per_m = v_perp
+            * (0.5 * p.air_density_kg_m3 * p.drag_coefficient * p.diameter_m * v_perp.norm() / 3.0);
+        let load_per_m = weight_per_m + drag_per_m;
+        let q_perp = (load_per_m - dir * load_per_m.dot(&dir)).norm();
+        let sag_c = if p.sag {
+            q_perp * q_perp * distance.powi(3) / 24.0
+        } else {
+            0.0
+        };
+        let stretch = geo - e.unwound_m;
+        let elastic_rate = p.unit_damping_n_s * (geo_rate - e.unwound_rate_m_s) / unwound;
+        let tension = if sag_c > 0.0 {
+            let t = self.catenary_tension_n(unwound, geo, sag_c);
+            // Damping acts on the elastic share of the line's compliance only.
+            let elastic_share = (unwound / p.axial_stiffness_n)
+                / (unwound / p.axial_stiffness_n + 2.0 * sag_c / (t * t * t));
+            (t + elastic_share * elastic_rate).max(0.0)
+        } else if stretch > 0.0 {
+            (p.axial_stiffness_n * stretch / unwound + elastic_rate).max(0.0)
+        } else {
+            0.0
+        };
+        self.last_tension_n = tension;
+        let weight = weight_per_m * (0.5 * line_length);
         let drag = v_perp
             * (0.125
                 * p.air_density_kg_m3
@@ -268,14 +338,18 @@ mod tests {
         let p = TetherParams::default();
         let mut t = ElasticTether::new(&p).unwrap();
         let mut e = ends(100.0, 110.0);
+        // (the 8 m of slack here carry a small sag tension along the line, which is vertical:
+        // the horizontal force is the lumped drag alone, the vertical one adds that tension)
         e.attach_ned_m = Vec3::new(0.0, 0.0, -100.0); // aircraft straight above the pulley
         e.attach_velocity_ned_m_s = Vec3::new(13.0, 0.0, 0.0);
         let l = t.loads(&e);
         let free = 108.0;
+        let down = 0.5 * p.linear_density_kg_m * free * G_M_S2 + l.tension_n;
         assert!(
-            (l.force_on_aircraft_ned_n.z - 0.5 * p.linear_density_kg_m * free * G_M_S2).abs()
-                < 1e-9,
-            "half the weight, down"
+            (l.force_on_aircraft_ned_n.z - down).abs() < 1e-9,
+            "half the weight and the sag tension, down: {} (T = {})",
+            l.force_on_aircraft_ned_n,
+            l.tension_n
         );
         let drag = 0.125 * 1.2 * 1.0 * 0.001 * free * 13.0 * 13.0;
         assert!(
@@ -283,6 +357,58 @@ mod tests {
             "drag opposes the motion: {}",
             l.force_on_aircraft_ned_n.x
         );
+    }
+
+    #[test]
+    fn a_weightless_line_in_still_air_is_slack_with_zero_force_even_with_sag_on() {
+        let mut t = ElasticTether::new(&TetherParams {
+            linear_density_kg_m: 0.0,
+            ..Default::default()
+        })
+        .unwrap();
+        assert_eq!(t.loads(&ends(10.0, 13.0)).tension_n, 0.0);
+    }
+
+    #[test]
+    fn sag_tension_falls_smoothly_with_slack_and_meets_the_elastic_law_when_taut() {
+        let p = TetherParams::default();
+        let mut sagging = ElasticTether::new(&p).unwrap();
+        let mut straight = ElasticTether::new(&TetherParams {
+            sag: false,
+            ..p.clone()
+        })
+        .unwrap();
+        let d = 60.0;
+        let mut last = f64::INFINITY;
+        for slack_mm in [-300.0, -30.0, -10.0, -3.0, 0.0, 10.0, 100.0, 1000.0, 5000.0] {
+            let mut e = ends(d, d + 2.0 + slack_mm * 1e-3);
+            e.attach_ned_m = Vec3::new(d * 0.6, 0.0, -d * 0.8);
+            e.attach_velocity_ned_m_s = Vec3::new(0.0, 13.0, 0.0);
+            let t = sagging.loads(&e).tension_n;
+            assert!(
+                t > 0.0 && t < last,
+                "tension must fall with slack: {t} after {last} at {slack_mm} mm"
+            );
+            last = t;
+            let t_el = straight.loads(&e).tension_n;
+            if slack_mm <= -300.0 {
+                // At 190 N the sag takes 0.3 mm of the 300 mm: the elastic law within 1 %.
+                assert!(
+                    (t - t_el).abs() / t_el < 0.01,
+                    "taut: catenary {t} vs elastic {t_el}"
+                );
+            } else {
+                // The sag lengthens the arc beyond the chord: more stretch, more tension.
+                assert!(t > t_el, "{t} vs {t_el}");
+            }
+            if slack_mm == 1000.0 {
+                // Inextensible shallow catenary: T = sqrt(q^2 d^3 / (24 s)), q from weight and drag.
+                assert!(
+                    (1.0..6.0).contains(&t),
+                    "1 m of slack on 60 m in a 13 m/s wind: {t} N"
+                );
+            }
+        }
     }
 
     #[test]

@@ -85,7 +85,9 @@ pub struct AeroParams {
     pub cl_p: f64,
     /// Roll moment due to yaw rate. [EST] (default: 0.10)
     pub cl_r: f64,
-    /// Roll moment due to aileron (right wing down positive). [EST] (default: 0.15)
+    /// Roll moment due to aileron (right wing down positive). [EST, calibrated: 0.24 makes the
+    /// identified steady roll gain -b/a match Table II's 5.5 rad/s per rad; cf. 0.165-0.25 in
+    /// model-parameters.md 2.2] (default: 0.24)
     pub cl_da: f64,
     /// Pitch moment at zero alpha: the elevator trim an RC pilot sets. Calibrated (see
     /// docs/model.md "Calibration"). [EST] (default: 0.045)
@@ -124,8 +126,8 @@ impl Default for AeroParams {
             cl_beta: -0.10,
             cl_p: -0.50,
             cl_r: 0.10,
-            cl_da: 0.15,
-            cm0: 0.045,
+            cl_da: 0.24,
+            cm0: 0.06,
             cm_alpha: -0.7,
             cm_q: -12.0,
             cm_de: 0.9,
@@ -196,15 +198,39 @@ impl Default for PropulsionParams {
 }
 
 /// Everything of the 6-DOF aircraft.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct AircraftParams {
     pub airframe: AirframeParams,
     pub aero: AeroParams,
-    /// Aileron servo (the roll channel's effective lag is calibrated here, see docs/model.md).
+    /// Aileron servo. Its lag (0.40 s) is calibrated so that the paper's identification run on
+    /// this plant returns Table II's roll model (see docs/model.md "Calibration").
     pub aileron_servo: ServoParams,
+    /// Elevator servo, with a 0.15 s lag calibrated likewise to Table II's pitch model.
     pub elevator_servo: ServoParams,
     pub propulsion: PropulsionParams,
+}
+
+/// Effective lags of the actuator chains (s), calibrated (docs/model.md "Calibration").
+pub const AILERON_LAG_S: f64 = 0.40;
+pub const ELEVATOR_LAG_S: f64 = 0.15;
+
+impl Default for AircraftParams {
+    fn default() -> Self {
+        Self {
+            airframe: AirframeParams::default(),
+            aero: AeroParams::default(),
+            aileron_servo: ServoParams {
+                lag_time_constant_s: AILERON_LAG_S,
+                ..ServoParams::default()
+            },
+            elevator_servo: ServoParams {
+                lag_time_constant_s: ELEVATOR_LAG_S,
+                ..ServoParams::default()
+            },
+            propulsion: PropulsionParams::default(),
+        }
+    }
 }
 
 impl AircraftParams {

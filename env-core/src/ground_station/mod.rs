@@ -2,15 +2,20 @@
 //! (paper Sec. II-A and II-C, Table I; model-parameters.md sections 1 and 7.3). The equations,
 //! signs and sources are in `docs/model-ground-station.md`.
 //!
-//! Tether path on the ground. From the drum the tether runs through a fixed internal path of
-//! length `internal_path_m`, around the tensioner pulley (180 degree wrap: the loop stores 2 x_s
-//! of tether and the spring sees 2 T), along the rails to the pulley on the slide, and from there
-//! to the aircraft. Moving the slide forward by s lengthens the ground path by s, so the free
-//! length from the slide pulley is
+//! Tether path on the ground. From the drum the tether runs through an internal path of length
+//! `internal_path_m` (measured with the spring uncompressed), around the tensioner pulley (180
+//! degree wrap: the spring sees 2 T), along the rails to the pulley on the slide, and from there
+//! to the aircraft. The tension pulls the pulley in the direction that shortens the loop, so
+//! compressing the spring by x_s gives 2 x_s of line to the aircraft: that is how the tensioner
+//! softens a pull (the virtual work T dL = 2T dx balances). Moving the slide forward by s
+//! lengthens the ground path by s. The free length from the slide pulley is therefore
 //!
 //! ```text
-//! L_free = L_out - internal_path_m - 2 x_s - s,   L_free' = r_w omega - 2 x_s' - s'
+//! L_free = L_out - internal_path_m + 2 x_s - s,   L_free' = r_w omega + 2 x_s' - s'
 //! ```
+//!
+//! (model-parameters.md 1.4 writes `L_free = L_unreeled - 2 x_s`: with x_s the compression that
+//! sign makes the tensioner a negative stiffness in series with the line, which is unstable.)
 //!
 //! The tether itself is not modelled here: the integrator computes the tension T from the
 //! geometry (L_free against the distance from the slide pulley to the aircraft) and passes it to
@@ -153,7 +158,7 @@ impl GroundStation {
     ) -> Result<Self, ParamError> {
         params.validate()?;
         let x_s0 = params.initial_spring_compression_m();
-        let l_fixed = params.internal_path_m + 2.0 * x_s0;
+        let l_fixed = params.internal_path_m - 2.0 * x_s0;
         let (l_min, l_max) = (params.winch.min_tether_out_m, params.winch.max_tether_out_m);
         let lo = (l_min - l_fixed).max(0.0);
         let hi = l_max - l_fixed;
@@ -304,18 +309,25 @@ impl GroundStation {
         self.params.winch.drum_radius_m * self.winch.speed_rad_s
     }
 
-    /// Free tether length from the slide pulley, L_out - internal_path - 2 x_s - s (m).
+    /// Free tether length from the slide pulley, L_out - internal_path + 2 x_s - s (m).
     pub fn free_length_m(&self) -> f64 {
-        self.winch.tether_out_m
-            - self.params.internal_path_m
-            - 2.0 * self.tensioner.position_m
-            - self.slide.position_m
+        self.winch.tether_out_m - self.ground_path_m()
     }
 
-    /// L_free' = r_w omega - 2 x_s' - s' (m/s), with the velocities that moved the positions in
+    /// L_free' = r_w omega + 2 x_s' - s' (m/s), with the velocities that moved the positions in
     /// the last step.
     pub fn free_length_rate_m_s(&self) -> f64 {
-        self.tether_out_rate_m_s() - 2.0 * self.tensioner.speed_m_s - self.slide.speed_m_s
+        self.tether_out_rate_m_s() - self.ground_path_rate_m_s()
+    }
+
+    /// Length of the line's path from the drum to the slide pulley, internal_path - 2 x_s + s (m).
+    pub fn ground_path_m(&self) -> f64 {
+        self.params.internal_path_m - 2.0 * self.tensioner.position_m + self.slide.position_m
+    }
+
+    /// Rate of [`Self::ground_path_m`] (m/s).
+    pub fn ground_path_rate_m_s(&self) -> f64 {
+        -2.0 * self.tensioner.speed_m_s + self.slide.speed_m_s
     }
 
     /// Winch (drum) speed omega (rad/s), positive paying out.

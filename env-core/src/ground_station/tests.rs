@@ -166,10 +166,15 @@ fn feed_forward_tracks_the_slide_and_latches_at_braking() {
     // reference acceleration is nearly zero: the latch is within 0.1 m/s of 9 m/s.
     assert!((latched * r_w - 9.0).abs() < 0.1, "{latched}");
     assert_eq!(gs.zone(), Zone::B);
-    assert_eq!(
-        gs.winch_speed_ref_rad_s(),
-        latched,
-        "zone b holds the latched speed"
+    // Zone b holds the feedback part at zero: what is left is the latched feed-forward, fading
+    // with tau_ff since the hand-over.
+    let fade_s = p.control.feed_forward_fade_s;
+    let since_s = 2.5 - t_brake;
+    let expected = latched * (-since_s / fade_s).exp();
+    assert!(
+        (gs.winch_speed_ref_rad_s() - expected).abs() < 0.01 * latched,
+        "{} vs {expected}",
+        gs.winch_speed_ref_rad_s()
     );
     // Paying out at the slide speed keeps the free length nearly constant during the launch
     // (the slide alone would take 1.59 m out of it); what is left is the speed-loop lag.
@@ -182,10 +187,13 @@ fn feed_forward_tracks_the_slide_and_latches_at_braking() {
 
 #[test]
 fn zones_in_closed_loop_reel_in_hold_and_reel_out() {
-    let p = GroundStationParams {
+    let mut p = GroundStationParams {
         launch_time_s: 100.0,
         ..GroundStationParams::default()
     };
+    // Round hand-check numbers: 10 m/s^2 and 15 m/s at the line in zone c.
+    p.control.zone_c_accel_m_s2 = 10.0;
+    p.control.max_speed_m_s = 15.0;
     let r_w = p.winch.drum_radius_m;
     // Zone a: slack tether. The spring relaxes to 0, the reference goes negative and settles at
     // the minimum (-2 m/s), and the winch reels in.
@@ -242,8 +250,8 @@ fn zones_in_closed_loop_reel_in_hold_and_reel_out() {
 fn geometry_of_the_ground_path() {
     let p = GroundStationParams::default();
     let gs = GroundStation::new(&p, 0.5).expect("valid");
-    // x_s0 = 0.1, so L_out = 0.5 + 2.0 + 0.2.
-    assert!((gs.tether_out_m() - 2.7).abs() < 1e-12);
+    // x_s0 = 0.1, so L_out = 0.5 + 2.0 - 0.2.
+    assert!((gs.tether_out_m() - 2.3).abs() < 1e-12);
     assert!((gs.free_length_m() - 0.5).abs() < 1e-12);
     assert_eq!(gs.spring_compression_m(), 0.1);
     assert!((gs.equilibrium_tension_n() - 3.0).abs() < 1e-12);
@@ -257,7 +265,7 @@ fn geometry_of_the_ground_path() {
         gs.step(i as f64 * DT, DT, 3.0 + (i as f64 * 0.01).sin(), AIRCRAFT);
         integral += gs.free_length_rate_m_s() * DT;
         let expected =
-            gs.tether_out_m() - 2.0 - 2.0 * gs.spring_compression_m() - gs.slide_position_m();
+            gs.tether_out_m() - 2.0 + 2.0 * gs.spring_compression_m() - gs.slide_position_m();
         assert!((gs.free_length_m() - expected).abs() < 1e-12);
     }
     assert!((gs.free_length_m() - 0.5 - integral).abs() < 1e-9);
