@@ -23,6 +23,8 @@ pub struct FlightMetrics {
     pub figure_eight_s: Option<f64>,
     pub crashed: bool,
     pub stalled: bool,
+    /// Total time past the stall in flight (s).
+    pub stall_duration_s: f64,
     pub tether_limit_reached: bool,
     /// Start of the window of the steady-pattern figures (s).
     pub window_start_s: Option<f64>,
@@ -49,6 +51,13 @@ pub struct FlightMetrics {
     pub impulse_peak_max_n: Option<f64>,
     pub impulse_duration_median_s: Option<f64>,
     pub tension_peak_n: f64,
+    /// The same impulses seen as the paper measures them: the spring compression scaled by
+    /// k / 2 (Sec. II-C), which cannot exceed k x_max / 2 = 9.6 N. Median and largest peak (N),
+    /// median duration (s), count.
+    pub spring_impulse_count: usize,
+    pub spring_impulse_peak_median_n: Option<f64>,
+    pub spring_impulse_peak_max_n: Option<f64>,
+    pub spring_impulse_duration_median_s: Option<f64>,
     /// Figure-of-eight cycles completed in the window, and self-crossings of the XY path per
     /// cycle (1 for an eight, 0 for an oval).
     pub cycles: usize,
@@ -99,12 +108,12 @@ pub fn self_crossings(path: &[[f64; 2]]) -> usize {
     count
 }
 
-/// Tension impulses (start index, end index) above the threshold.
-fn impulses(records: &[&MissionRecord]) -> Vec<(usize, usize)> {
+/// Impulses (start index, end index) of a force signal above the threshold.
+fn impulses(force_n: &[f64]) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
     let mut start = None;
-    for (i, r) in records.iter().enumerate() {
-        match (start, r.tether_tension_n > IMPULSE_THRESHOLD_N) {
+    for (i, f) in force_n.iter().enumerate() {
+        match (start, *f > IMPULSE_THRESHOLD_N) {
             (None, true) => start = Some(i),
             (Some(s), false) => {
                 out.push((s, i));
@@ -114,6 +123,23 @@ fn impulses(records: &[&MissionRecord]) -> Vec<(usize, usize)> {
         }
     }
     out
+}
+
+/// Count, median peak, largest peak and median duration of a force signal's impulses.
+fn impulse_figures(force_n: &[f64], dt_s: f64) -> (usize, Option<f64>, Option<f64>, Option<f64>) {
+    let imp = impulses(force_n);
+    let peaks: Vec<f64> = imp
+        .iter()
+        .map(|&(a, b)| force_n[a..b].iter().copied().fold(0.0, f64::max))
+        .collect();
+    let max = peaks.iter().copied().reduce(f64::max);
+    let durations = imp.iter().map(|&(a, b)| (b - a) as f64 * dt_s).collect();
+    (
+        imp.len(),
+        percentile(peaks, 0.5),
+        max,
+        percentile(durations, 0.5),
+    )
 }
 
 impl FlightMetrics {
@@ -128,6 +154,7 @@ impl FlightMetrics {
             figure_eight_s: ev.figure_eight_s,
             crashed: ev.plant.crash_s.is_some(),
             stalled: ev.plant.stall_s.is_some(),
+            stall_duration_s: ev.plant.stall_duration_s,
             tether_limit_reached: ev.plant.tether_limit_s.is_some(),
             tension_peak_n: rec.iter().map(|r| r.tether_tension_n).fold(0.0, f64::max),
             tether_out_max_m: rec.iter().map(|r| r.tether_out_m).fold(0.0, f64::max),
@@ -189,21 +216,23 @@ impl FlightMetrics {
             0.5,
         );
 
-        let imp = impulses(&w);
-        m.impulse_count = imp.len();
-        let peaks: Vec<f64> = imp
-            .iter()
-            .map(|&(a, b)| {
-                w[a..b]
-                    .iter()
-                    .map(|r| r.tether_tension_n)
-                    .fold(0.0, f64::max)
-            })
-            .collect();
-        m.impulse_peak_max_n = peaks.iter().copied().reduce(f64::max);
-        m.impulse_peak_median_n = percentile(peaks, 0.5);
-        m.impulse_duration_median_s =
-            percentile(imp.iter().map(|&(a, b)| (b - a) as f64 * dt).collect(), 0.5);
+        let tension: Vec<f64> = w.iter().map(|r| r.tether_tension_n).collect();
+        let (n, peak_median, peak_max, duration_median) = impulse_figures(&tension, dt);
+        (
+            m.impulse_count,
+            m.impulse_peak_median_n,
+            m.impulse_peak_max_n,
+            m.impulse_duration_median_s,
+        ) = (n, peak_median, peak_max, duration_median);
+        let half_k = 0.5 * log.params.sim.ground_station.tensioner.stiffness_n_m;
+        let spring: Vec<f64> = w.iter().map(|r| half_k * r.spring_compression_m).collect();
+        let (n, peak_median, peak_max, duration_median) = impulse_figures(&spring, dt);
+        (
+            m.spring_impulse_count,
+            m.spring_impulse_peak_median_n,
+            m.spring_impulse_peak_max_n,
+            m.spring_impulse_duration_median_s,
+        ) = (n, peak_median, peak_max, duration_median);
 
         // Cycles: from one switch to p^II to the next one.
         let switches: Vec<usize> = (1..w.len())
@@ -220,7 +249,7 @@ impl FlightMetrics {
             let crossings: usize = to_second
                 .windows(2)
                 .map(|c| {
-                    let path: Vec<[f64; 2]> = w[c[0]..=c[1]]
+                    let path: Vec<[f64; 2]> = w[c[0]..c[1]]
                         .iter()
                         .step_by(stride)
                         .map(|r| [r.position_xyz_m[0], r.position_xyz_m[1]])
@@ -279,6 +308,76 @@ mod tests {
             })
             .collect();
         assert_eq!(self_crossings(&oval), 0);
+    }
+
+    /// 70 s of a hand-made pattern at 50 Hz: a lemniscate of period 10 s, the altitude swinging
+    /// 3 m around 50 m, a 5 N, 0.5 s tether pull every 10 s, the active target switching at each
+    /// end of the eight.
+    fn hand_made_log() -> MissionLog {
+        use crate::mission::{MissionEvents, MissionParams};
+        let dt = 0.02;
+        let records = (0..3500)
+            .map(|k| {
+                let t = k as f64 * dt;
+                let w = 2.0 * std::f64::consts::PI / 10.0;
+                let phase_in_cycle = (t % 10.0) / 10.0;
+                MissionRecord {
+                    t_s: t,
+                    position_xyz_m: [
+                        30.0 * (w * t).sin(),
+                        45.0 + 15.0 * (2.0 * w * t).sin(),
+                        50.0 + 3.0 * (w * t).sin(),
+                    ],
+                    velocity_xyz_m_s: [13.0, 0.0, 0.0],
+                    altitude_ref_m: 50.0,
+                    tether_tension_n: if (2.0..2.5).contains(&(t % 10.0)) {
+                        5.0
+                    } else {
+                        0.0
+                    },
+                    // p^II after passing X = +30 (quarter cycle), p^I after X = -30.
+                    active_target: if (0.25..0.75).contains(&phase_in_cycle) {
+                        1
+                    } else {
+                        0
+                    },
+                    ..Default::default()
+                }
+            })
+            .collect();
+        let events = MissionEvents {
+            figure_eight_s: Some(0.0),
+            ..Default::default()
+        };
+        MissionLog {
+            records,
+            events,
+            params: MissionParams::default(),
+            seed: 0,
+        }
+    }
+
+    #[test]
+    fn figures_of_a_hand_made_pattern_have_the_known_values() {
+        let m = FlightMetrics::from_log(&hand_made_log());
+        assert_eq!(m.window_start_s, Some(SETTLE_AFTER_FIRST_SWITCH_S));
+        // 3 sin: RMS 3 / sqrt(2), mean 0, largest drop 3 m (over whole periods).
+        assert!(
+            (m.altitude_rms_error_m.unwrap() - 3.0 / 2f64.sqrt()).abs() < 1e-3,
+            "{:?}",
+            m.altitude_rms_error_m
+        );
+        assert!(m.altitude_mean_error_m.unwrap().abs() < 1e-3);
+        assert!((m.altitude_max_drop_m.unwrap() - 3.0).abs() < 1e-3);
+        // Six pulls in the 60 s window, 5 N, 0.5 s each.
+        assert_eq!(m.impulse_count, 6);
+        assert_eq!(m.impulse_peak_max_n, Some(5.0));
+        assert!((m.impulse_duration_median_s.unwrap() - 0.5).abs() < 0.021);
+        // One switch to p^II per 10 s: six in the window, five whole cycles, one crossing each.
+        assert_eq!(m.cycles, 5);
+        assert_eq!(m.crossings_per_cycle, Some(1.0));
+        // The pattern repeats exactly: the turn points do not spread.
+        assert!(m.turn_point_spread_m.unwrap() < 1e-6);
     }
 
     #[test]

@@ -215,8 +215,11 @@ pub struct Events {
     pub liftoff_slide_travel_m: Option<f64>,
     /// Ground contact after lift-off.
     pub crash_s: Option<f64>,
-    /// Angle of attack past the stall (stall blend > 1/2) in flight.
+    /// Angle of attack past the stall (stall blend > 1/2) in flight: the first instant.
     pub stall_s: Option<f64>,
+    /// Total time spent past the stall in flight (s): a momentary stall in a gust or a tether
+    /// snap shows as a fraction of a second, a departure from controlled flight as much more.
+    pub stall_duration_s: f64,
     /// All the tether paid out.
     pub tether_limit_s: Option<f64>,
 }
@@ -598,6 +601,7 @@ impl Simulation {
             && a.aero_state().stall_blend > 0.5
         {
             self.events.stall_s.get_or_insert(t);
+            self.events.stall_duration_s += self.p.dt_s;
         }
     }
 

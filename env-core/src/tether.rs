@@ -191,27 +191,29 @@ const MIN_LENGTH_M: f64 = 0.05;
 impl ElasticTether {
     /// Tension of the shallow elastic catenary: the root T > 0 of
     /// g(T) = L_u (1 + T / EA) - L_geo - c / T^2 with c = q^2 d^3 / 24 (see the module docs).
-    /// g is increasing and concave, so Newton from the left of the root converges monotonically;
-    /// the iterate is kept positive and the result checked against the residual.
+    /// g is increasing and concave, so Newton converges from either side: from the left
+    /// monotonically, from the right its first step lands left of the root (the tangent lies
+    /// above a concave function). Warm-started at the last tension it takes one to three
+    /// iterations per step; a step is never allowed to go below a tenth of the iterate.
     fn catenary_tension_n(&self, unwound_m: f64, geo_m: f64, sag_c: f64) -> f64 {
         let ea = self.p.axial_stiffness_n;
-        let g = |t: f64| unwound_m * (1.0 + t / ea) - geo_m - sag_c / (t * t);
-        // Start at or below the root: the inextensible sag tension when slack, else tiny.
         let slack = unwound_m - geo_m;
-        let sag_guess = if slack > 0.0 {
+        let mut t = if self.last_tension_n > 0.0 {
+            self.last_tension_n
+        } else if slack > 0.0 {
+            // The inextensible sag tension: the root when EA is infinite.
             (sag_c / slack).sqrt()
         } else {
-            1e-3
+            ea * -slack / unwound_m + 1e-6
         };
-        let mut t = self.last_tension_n.min(sag_guess).max(1e-9);
-        if g(t) > 0.0 {
-            t = 1e-9;
-        }
-        for _ in 0..60 {
-            let slope = unwound_m / ea + 2.0 * sag_c / (t * t * t);
-            let step = -g(t) / slope;
-            t = (t + step).max(1e-9);
-            if step.abs() <= 1e-10 * (1.0 + t) {
+        for _ in 0..50 {
+            let inv_t2 = 1.0 / (t * t);
+            let g = unwound_m * (1.0 + t / ea) - geo_m - sag_c * inv_t2;
+            let slope = unwound_m / ea + 2.0 * sag_c * inv_t2 / t;
+            let next = (t - g / slope).max(0.1 * t);
+            let converged = (next - t).abs() <= 1e-9 * t;
+            t = next;
+            if converged {
                 break;
             }
         }
