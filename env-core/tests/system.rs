@@ -195,7 +195,8 @@ fn with_the_line_and_the_station_halving_the_step_changes_a_20_s_mission_by_unde
 
 #[test]
 fn bad_parameters_are_rejected_with_the_field_named() {
-    let cases: Vec<(Box<dyn Fn(&mut SimParams)>, &str)> = vec![
+    type Mutation = Box<dyn Fn(&mut SimParams)>;
+    let cases: Vec<(Mutation, &str)> = vec![
         (Box::new(|p| p.dt_s = 0.01), "dt_s"),
         (
             Box::new(|p| p.aircraft.airframe.mass_kg = f64::NAN),
