@@ -1,7 +1,7 @@
 //! Wind: mean wind with log-law shear, Dryden turbulence (MIL-F-8785C, low altitude) and
 //! discrete "1-cosine" gusts arriving as a Poisson process.
 //!
-//! Derivations, sources and the preset table are in `docs/model-wind.md`; section numbers below
+//! Derivations, sources and the preset table are in `docs/model.md` ("Wind"); section numbers below
 //! ("MP 4.2") refer to `model-parameters.md`.
 //!
 //! Frames and signs:
@@ -48,7 +48,7 @@ pub const DRYDEN_MIN_AIRSPEED_M_S: f64 = 5.0;
 /// overlapping gusts is at most 10, so reaching 32 is a ~1e-8 event per arrival; a gust arriving
 /// then is dropped (and counted, [`Wind::gusts_dropped`]) rather than allocating.
 pub const MAX_ACTIVE_GUSTS: usize = 32;
-/// Names accepted by [`WindParams::preset`], in table order (docs/model-wind.md).
+/// Names accepted by [`WindParams::preset`], in table order (docs/model.md, "Wind").
 pub const PRESET_NAMES: [&str; 4] = ["calm", "front", "side", "gusty"];
 
 /// Dryden turbulence (MIL-F-8785C low altitude, MP 4.2).

@@ -1,6 +1,6 @@
 //! The ground station: slide launcher, winch, mass-spring tensioner and the winch controller
 //! (paper Sec. II-A and II-C, Table I; model-parameters.md sections 1 and 7.3). The equations,
-//! signs and sources are in `docs/model-ground-station.md`.
+//! signs and sources are in `docs/model.md, "Ground station"`.
 //!
 //! Tether path on the ground. From the drum the tether runs through an internal path of length
 //! `internal_path_m` (measured with the spring uncompressed), around the tensioner pulley (180
