@@ -7,12 +7,24 @@ use tetherfly_core::trim::{trim_glide, trim_straight_flight};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let p = AircraftParams::default();
-    println!("| airspeed | alpha | elevator | thrust delivered | thrust command |\n|---|---|---|---|---|");
+    println!(
+        "| airspeed | alpha | elevator | thrust delivered | thrust command |\n|---|---|---|---|---|"
+    );
     for v in [9.0, 13.0, 16.0] {
         let t = trim_straight_flight(&p, v, 0.0).ok_or("no trim")?;
-        println!("| {v} m/s | {:.2} deg | {:+.1} deg | {:.2} N | {:.2} N |", t.alpha_rad.to_degrees(), t.elevator_rad.to_degrees(), t.thrust_n, t.thrust_command_n);
+        println!(
+            "| {v} m/s | {:.2} deg | {:+.1} deg | {:.2} N | {:.2} N |",
+            t.alpha_rad.to_degrees(),
+            t.elevator_rad.to_degrees(),
+            t.thrust_n,
+            t.thrust_command_n
+        );
     }
     let g = trim_glide(&p, 13.0).ok_or("no glide")?;
-    println!("glide at 13 m/s: flight path {:.2} deg, glide ratio {:.2}", g.flight_path_rad.to_degrees(), 1.0 / (-g.flight_path_rad).tan());
+    println!(
+        "glide at 13 m/s: flight path {:.2} deg, glide ratio {:.2}",
+        g.flight_path_rad.to_degrees(),
+        1.0 / (-g.flight_path_rad).tan()
+    );
     Ok(())
 }

@@ -109,8 +109,6 @@ pub fn record(
     sim.start_in_flight(&trim)?;
     // Fly-by-wire tests with the tether released, so that its pulls do not enter the data.
     sim.detach_tether();
-    // The other axes are held by the paper's low-level loops: wings level or the altitude law
-    // for pitch, the thrust law for the airspeed.
     let mut low = LowLevelController::new(&ControllerParams::default().low)?;
     let steps = (CONTROL_PERIOD_S / sim_params.dt_s).round() as usize;
     let samples = (p.duration_s / CONTROL_PERIOD_S).round() as usize;
@@ -123,48 +121,40 @@ pub fn record(
         let t = k as f64 * CONTROL_PERIOD_S;
         let m = sim.sample_measurements();
         let speed = m.ground_speed_m_s().max(1.0);
-        let (reference_rad, angle, rate) = match channel {
+        // The model's angle and input are deviations from the trim: zero for roll, the trimmed
+        // pitch (= alpha in level flight) and elevator for pitch.
+        let (reference_rad, angle, rate, trim_angle, trim_input) = match channel {
             Channel::Roll => (
                 reference(t, p, p.roll_step_rad),
                 m.roll_rad,
                 m.euler_rates_rad_s[0],
+                0.0,
+                0.0,
             ),
             Channel::Pitch => (
-                trim.alpha_rad + reference(t, p, p.pitch_step_rad),
+                reference(t, p, p.pitch_step_rad),
                 m.pitch_rad,
                 m.euler_rates_rad_s[1],
+                trim.alpha_rad,
+                trim.elevator_rad,
             ),
         };
+        let deviation = angle - trim_angle;
+        // The other axes are held by the paper's loops: wings level (so that turns do not couple
+        // into pitch), eq. 30 about the starting altitude, the thrust law.
         let hold = References {
             roll_rad: 0.0,
-            // Eq. 30 about the starting altitude keeps the roll experiment level.
             pitch_rad: 0.1 / speed * (z0 - m.altitude_m()),
             airspeed_m_s: p.airspeed_m_s,
         };
         let mut u: ControlInputs = low.update(&hold, &m, CONTROL_PERIOD_S);
+        let command = trim_input + p.k_id * (reference_rad - deviation);
         match channel {
-            Channel::Roll => u.aileron_rad = p.k_id * (reference_rad - angle),
-            Channel::Pitch => {
-                // Turns would couple into pitch: hold the wings level with the paper's roll loop.
-                u.elevator_rad = trim.elevator_rad + p.k_id * (reference_rad - angle);
-            }
+            Channel::Roll => u.aileron_rad = command,
+            Channel::Pitch => u.elevator_rad = command,
         }
-        data.reference_rad.push(
-            reference_rad
-                - if channel == Channel::Pitch {
-                    trim.alpha_rad
-                } else {
-                    0.0
-                },
-        );
-        data.angle_rad.push(
-            angle
-                - if channel == Channel::Pitch {
-                    trim.alpha_rad
-                } else {
-                    0.0
-                },
-        );
+        data.reference_rad.push(reference_rad);
+        data.angle_rad.push(deviation);
         data.rate_rad_s.push(rate);
         sim.set_inputs(u);
         for _ in 0..steps {
