@@ -526,7 +526,7 @@ impl Simulation {
             }
             self.check_flight_events(t + dt);
         }
-        if self.events.launch_s.is_none() && self.gs.slide_speed_m_s() > 0.0 {
+        if self.events.launch_s.is_none() && self.gs.launched() {
             self.events.launch_s = Some(t);
         }
         if self.events.tether_limit_s.is_none()
@@ -561,7 +561,8 @@ impl Simulation {
             mass_kg: mass,
             force_along_rail_n: f_ext.dot(&r) + pulley_pull,
         };
-        let launched_before = self.gs.slide_speed_m_s() > 0.0 || self.events.launch_s.is_some();
+        // Latched to the slide until the ground station starts the launch.
+        let launched_before = self.gs.launched();
         let out = self.gs.step(t, dt, tether.tension_n, load);
         let accel = out.slide_acceleration_m_s2;
         let push_along_rail = mass * accel - f_ext.dot(&r);

@@ -237,3 +237,29 @@ fn bad_parameters_are_rejected_with_the_field_named() {
     let e = serde_json::from_str::<SimParams>(json).unwrap_err();
     assert!(e.to_string().contains("no_such_field"), "{e}");
 }
+
+#[test]
+fn full_thrust_before_the_launch_does_not_free_the_aircraft() {
+    use tetherfly_core::controller::ControlInputs;
+    let mut params = SimParams::default();
+    params.ground_station.launch_time_s = 5.0;
+    let mut sim = Simulation::new(&params, 0).unwrap();
+    sim.set_inputs(ControlInputs {
+        aileron_rad: 0.3,
+        elevator_rad: 0.3,
+        thrust_n: 20.0,
+    });
+    for _ in 0..4_000 {
+        sim.step().unwrap();
+    }
+    assert_eq!(
+        sim.contact(),
+        Contact::OnSlide,
+        "the cradle latch holds it until the launch"
+    );
+    assert!(sim.events().launch_s.is_none());
+    assert!(
+        sim.ground_station().slide_position_m().abs() < 0.05,
+        "the slide's position hold resists the thrust"
+    );
+}
