@@ -1,0 +1,72 @@
+"""tetherfly: simulator and RL benchmark of the tethered take-off and figure-of-eight flight of a
+small glider (Fagiano et al., IEEE TCST 2017).
+
+Importing the package registers the Gymnasium environments:
+
+- ``tetherfly/FigureEight-v0``: the guidance task; each episode starts at the safe altitude, after
+  the paper's controller has taken off and climbed;
+- ``tetherfly/TakeoffFigureEight-v0``: the whole mission from standstill on the slide.
+
+>>> import gymnasium as gym
+>>> import tetherfly
+>>> env = gym.make("tetherfly/FigureEight-v0", plant="simplified", wind="calm")
+>>> obs, info = env.reset(seed=0)
+
+The simulation is in Rust (``tetherfly._core``); this package is the Python front: environments,
+the paper's controller as a policy, :func:`simulate`, :func:`metrics`, plots and the CLI.
+"""
+
+from __future__ import annotations
+
+from importlib.metadata import PackageNotFoundError, version
+
+import gymnasium
+
+from tetherfly._core import ParameterError, SimulationError, TetherflyError
+from tetherfly.envs import (
+    FIGURE_EIGHT_ID,
+    TAKEOFF_FIGURE_EIGHT_ID,
+    EnvFactory,
+    FigureEightEnv,
+    TakeoffFigureEightEnv,
+)
+from tetherfly.policy import ReferencePolicy
+from tetherfly.simulate import Trajectory, metrics, simulate
+
+try:
+    __version__ = version("tetherfly")
+except PackageNotFoundError:  # pragma: no cover - running from a source tree without install
+    __version__ = "0.0.0"
+
+__all__ = [
+    "FIGURE_EIGHT_ID",
+    "TAKEOFF_FIGURE_EIGHT_ID",
+    "EnvFactory",
+    "FigureEightEnv",
+    "ParameterError",
+    "ReferencePolicy",
+    "SimulationError",
+    "TakeoffFigureEightEnv",
+    "TetherflyError",
+    "Trajectory",
+    "__version__",
+    "metrics",
+    "simulate",
+]
+
+# Episode lengths of the default configurations: episode_duration_s / decision_period_s (120 s and
+# 150 s at 0.1 s). The environments also end their episodes themselves at episode_duration_s
+# (truncated=True), so a non-default decision period or duration stays correct; the TimeLimit
+# that gym.make adds is the Gymnasium-visible statement of the default. Tested against the core.
+_MAX_EPISODE_STEPS = {FIGURE_EIGHT_ID: 1200, TAKEOFF_FIGURE_EIGHT_ID: 1500}
+
+for _env_id, _entry_point in (
+    (FIGURE_EIGHT_ID, "tetherfly.envs:FigureEightEnv"),
+    (TAKEOFF_FIGURE_EIGHT_ID, "tetherfly.envs:TakeoffFigureEightEnv"),
+):
+    if _env_id not in gymnasium.registry:  # importlib.reload must not register twice
+        gymnasium.register(
+            id=_env_id,
+            entry_point=_entry_point,
+            max_episode_steps=_MAX_EPISODE_STEPS[_env_id],
+        )

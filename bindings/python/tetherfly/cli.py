@@ -1,0 +1,238 @@
+"""Command line: ``tetherfly fly`` flies the paper's mission and reports it.
+
+``tetherfly fly [--wind W] [--seconds S] [--seed N] [--plant P] [--out DIR]`` simulates the whole
+mission (slide launch, take-off, climb, transition, figure-of-eight), prints the phases with their
+times and the paper's figures next to the simulated ones, and writes the paper-like PNG figures,
+the 50 Hz CSV and the figures as JSON into DIR (default ``runs/fly-<wind>-<seed>``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from tetherfly._core import TetherflyError
+
+WIND_PRESETS = ("calm", "front", "side", "gusty")
+PLANTS = ("6dof", "simplified")
+
+
+class UserError(Exception):
+    """Bad input from the command line: reported as one line, exit code 2, no traceback."""
+
+
+def _non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {value}")
+    return value
+
+
+def _positive_seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a duration in s, got {text!r}") from None
+    if not math.isfinite(value) or value <= 0.0:
+        raise argparse.ArgumentTypeError(f"expected a positive finite duration in s, got {text}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="tetherfly",
+        description="Simulator and RL benchmark of the tethered take-off and figure-of-eight "
+        "flight of a small glider (Fagiano et al., IEEE TCST 2017).",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = False
+    fly = sub.add_parser(
+        "fly",
+        help="fly the paper's mission and compare it with the paper",
+        description="Fly the paper's mission (launch, take-off, climb, figure-of-eight) with the "
+        "paper's controller; print the phases and the paper's figures next to the simulated "
+        "ones; write PNG figures and a CSV.",
+    )
+    fly.add_argument(
+        "--wind",
+        default="calm",
+        help=f"wind preset: {', '.join(WIND_PRESETS)} (default: calm)",
+    )
+    fly.add_argument(
+        "--seconds",
+        type=_positive_seconds,
+        default=120.0,
+        help="simulated duration in s (default: 120)",
+    )
+    fly.add_argument("--seed", type=_non_negative_int, default=0, help="random seed (default: 0)")
+    fly.add_argument(
+        "--plant",
+        default="6dof",
+        help=f"aircraft model: {', '.join(PLANTS)} (default: 6dof)",
+    )
+    fly.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="output directory (default: runs/fly-<wind>-<seed>)",
+    )
+    fly.add_argument(
+        "--no-figures", action="store_true", help="skip the PNG figures (CSV and JSON only)"
+    )
+    return parser
+
+
+def _fmt(value: Any, unit: str = "", digits: int = 1, scale: float = 1.0) -> str:
+    if value is None:
+        return "-"
+    return f"{float(value) * scale:.{digits}f}{(' ' + unit) if unit else ''}"
+
+
+def summary_lines(traj: Any, m: dict[str, Any], wall_s: float) -> list[str]:
+    """The human-readable report of a flight."""
+    ev = traj.events
+    cfg = traj.config
+    safe_alt = cfg.get("controller", {}).get("high", {}).get("safe_altitude_m")
+    lines = [
+        f"tetherfly fly: plant {cfg.get('sim', {}).get('plant', '?')}, seed {traj.seed}, "
+        f"{traj.t_s[-1]:.1f} s simulated in {wall_s:.2f} s wall",
+        "",
+        "Phases                                time",
+    ]
+    safe_name = f"safe altitude ({safe_alt:g} m)" if safe_alt is not None else "safe altitude"
+    for label, key in (
+        ("launch (slide starts)", "launch_s"),
+        ("lift-off", "liftoff_s"),
+        ("take-off detected (on board)", "takeoff_detected_s"),
+        (safe_name, "safe_altitude_s"),
+        ("figure-of-eight start (1st switch)", "figure_eight_s"),
+    ):
+        t = ev.get(key)
+        lines.append(f"  {label:<36}{_fmt(t, 's', 2) if t is not None else 'not reached'}")
+    for label, key in (
+        ("crash", "crash_s"),
+        ("stall", "stall_s"),
+        ("tether at full length", "tether_limit_s"),
+    ):
+        if ev.get(key) is not None:
+            lines.append(f"  {label:<36}{_fmt(ev[key], 's', 2)}   <-- ")
+
+    crossings = m.get("crossings_per_cycle")
+    cycles = m.get("cycles", 0)
+    if crossings is None:
+        shape = "no full cycle"
+    else:
+        kind = "figure-of-eight" if crossings >= 0.5 else "oval"
+        shape = f"{kind}: {crossings:.2f} crossings/cycle, {cycles} cycles"
+    within = m.get("aileron_within_10deg_share")
+    impulses = (
+        f"{m.get('impulse_count', 0)} pulls, median {_fmt(m.get('impulse_peak_median_n'), 'N')}"
+        f" (max {_fmt(m.get('impulse_peak_max_n'), 'N')}),"
+        f" {_fmt(m.get('impulse_duration_median_s'), 's', 2)}"
+    )
+    rows = [
+        (
+            "lift-off slide travel",
+            "within 2 m of the rails",
+            _fmt(m.get("liftoff_slide_travel_m"), "m", 2),
+        ),
+        ("altitude error RMS", "3-4 m", _fmt(m.get("altitude_rms_error_m"), "m")),
+        ("largest altitude drop", "< 10 m", _fmt(m.get("altitude_max_drop_m"), "m")),
+        ("mean altitude error", "-", _fmt(m.get("altitude_mean_error_m"), "m")),
+        ("roll in the turns", "about 35 deg", _fmt(m.get("turn_roll_mean_deg"), "deg", 0)),
+        (
+            "aileron",
+            "mostly within 10 deg, peaks ~15",
+            f"{_fmt(within, '%', 0, 100.0)} within 10 deg, peak "
+            f"{_fmt(m.get('aileron_peak_deg'), 'deg', 0)}",
+        ),
+        (
+            "airspeed error, no tether pull",
+            "about 0.5 m/s",
+            _fmt(m.get("airspeed_error_free_median_m_s"), "m/s", 2),
+        ),
+        ("tether force impulses", "3-8 N, 0.3-0.7 s", impulses),
+        ("pattern", "a figure-of-eight", shape),
+    ]
+    window = m.get("window_start_s")
+    lines += [
+        "",
+        f"Flight figures (settled pattern from {_fmt(window, 's') if window is not None else '-'})",
+        f"  {'':<32}{'paper':<34}simulated",
+    ]
+    lines += [f"  {name:<32}{paper:<34}{sim}" for name, paper, sim in rows]
+    lines.append(
+        f"  {'peak tension / longest tether':<32}{'-':<34}"
+        f"{_fmt(m.get('tension_peak_n'), 'N')} / {_fmt(m.get('tether_out_max_m'), 'm')}"
+    )
+    return lines
+
+
+def fly(args: argparse.Namespace) -> int:
+    from tetherfly.simulate import metrics, simulate
+
+    out = args.out if args.out is not None else Path("runs") / f"fly-{args.wind}-{args.seed}"
+    steps = 2 if args.no_figures else 3
+    progress = tqdm(total=steps, desc="tetherfly fly", disable=not sys.stderr.isatty(), leave=False)
+    with progress:
+        progress.set_postfix_str("simulating")
+        start = time.perf_counter()
+        traj = simulate(duration_s=args.seconds, wind=args.wind, seed=args.seed, plant=args.plant)
+        wall_s = time.perf_counter() - start
+        m = metrics(traj)
+        progress.update()
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+            progress.set_postfix_str("writing CSV")
+            traj.to_csv(out / "trajectory.csv")
+            with open(out / "metrics.json", "w") as f:
+                json.dump({"events": traj.events, "metrics": m}, f, indent=2)
+            progress.update()
+            written = ["trajectory.csv", "metrics.json"]
+            if not args.no_figures:
+                from tetherfly.plots import save_figures
+
+                progress.set_postfix_str("drawing figures")
+                written += [p.name for p in save_figures(traj, out).values()]
+                progress.update()
+        except OSError as err:
+            raise UserError(f"cannot write to {out}: {err.strerror or err}") from err
+    for line in summary_lines(traj, m, wall_s):
+        print(line)
+    print()
+    print(f"Wrote {', '.join(written)} to {out}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    try:
+        if args.command == "fly":
+            return fly(args)
+    except (TetherflyError, UserError) as err:
+        print(f"tetherfly {args.command}: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    parser.error(f"unknown command {args.command!r}")
+    return 2  # pragma: no cover - parser.error exits
+
+
+if __name__ == "__main__":
+    sys.exit(main())

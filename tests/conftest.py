@@ -1,0 +1,40 @@
+"""Shared fixtures of the Python tests, and a summary of the measured returns at the end."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import gymnasium as gym
+import pytest
+
+import tetherfly
+
+ENV_IDS = [tetherfly.FIGURE_EIGHT_ID, tetherfly.TAKEOFF_FIGURE_EIGHT_ID]
+ACTION_MODES = ["guidance", "surfaces"]
+PLANTS = ["6dof", "simplified"]
+WIND_PRESETS = ["calm", "front", "side", "gusty"]
+
+# Lines reported after the test run (mean returns of the reference and random policies).
+REPORT: list[str] = []
+
+
+def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter) -> None:
+    if REPORT:
+        terminalreporter.section("tetherfly: measured figures")
+        for line in REPORT:
+            terminalreporter.write_line(line)
+
+
+@pytest.fixture
+def make_env() -> Iterator[object]:
+    """``make_env(id, **kwargs)``: gym.make that closes every env it made at teardown."""
+    made: list[gym.Env] = []
+
+    def _make(env_id: str = tetherfly.FIGURE_EIGHT_ID, **kwargs: object) -> gym.Env:
+        env = gym.make(env_id, **kwargs)
+        made.append(env)
+        return env
+
+    yield _make
+    for env in made:
+        env.close()

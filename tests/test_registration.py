@@ -1,0 +1,45 @@
+"""Registration at import time and the registered episode lengths."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import pytest
+
+import tetherfly
+from tetherfly import _core
+
+from .conftest import ENV_IDS
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_ids_are_registered_with_a_time_limit(env_id: str) -> None:
+    spec = gym.spec(env_id)
+    assert spec.entry_point.startswith("tetherfly.envs:")
+    assert spec.max_episode_steps is not None and spec.max_episode_steps > 0
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_max_episode_steps_match_the_core_default(env_id: str) -> None:
+    config = json.loads(_core.task_config(env_id, "{}"))
+    steps = round(config["episode_duration_s"] / config["decision_period_s"])
+    assert gym.spec(env_id).max_episode_steps == steps
+
+
+def test_errors_are_reexported_and_are_value_errors() -> None:
+    assert issubclass(tetherfly.TetherflyError, ValueError)
+    assert issubclass(tetherfly.ParameterError, tetherfly.TetherflyError)
+    assert issubclass(tetherfly.SimulationError, tetherfly.TetherflyError)
+    assert tetherfly.TetherflyError is _core.TetherflyError
+
+
+def test_version_is_set() -> None:
+    assert tetherfly.__version__ != "0.0.0"
+
+
+def test_package_ships_its_type_markers() -> None:
+    from importlib.resources import files
+
+    assert files("tetherfly").joinpath("py.typed").is_file()
+    assert files("tetherfly").joinpath("_core.pyi").is_file()
