@@ -118,7 +118,7 @@ class TetherflyEnv(gym.Env[np.ndarray, np.ndarray]):
             raise TetherflyError("the core returned non-finite observation bounds")
         self.observation_space = spaces.Box(low=low, high=high, dtype=np.float32)
         self.action_space = spaces.Box(low=-1.0, high=1.0, shape=_ACTION_SHAPE, dtype=np.float32)
-        #: Names of the observation entries, in order (with the unit as a suffix: ``_m``, ...).
+        #: Names of the observation entries, in order (units in ``observation_units``).
         self.observation_names: list[str] = [n for n, _ in self._core.observation_names()]
         #: Units of the observation entries, in order.
         self.observation_units: list[str] = [u for _, u in self._core.observation_names()]
@@ -293,18 +293,35 @@ class FigureEightEnv(TetherflyEnv):
 
     ## Observation Space
 
-    ``Box(low, high, (obs_dim,), float32)`` with finite bounds from the core. What the aircraft
-    measures on board (50 Hz sensors: position and velocity over ground, attitude and rates, body
-    accelerations, airspeed) plus the pattern definition; with ``observe_ground_station=True``
-    also tether length and speed and the spring compression. The exact list, in order and with
-    units, is ``env.unwrapped.observation_names`` / ``observation_units``, and in
-    ``docs/tasks.md``.
+    ``Box(low, high, (24,), float32)`` (27 with ``observe_ground_station=True``), finite bounds;
+    values are clipped to them. What the aircraft measures on board at 50 Hz plus the pattern
+    relative to the aircraft (names: ``env.unwrapped.observation_names``, units:
+    ``observation_units``; frames: inertial X north, Y east, Z altitude; body FRD):
+
+    | Num   | Observation                                       | Unit   | Min    | Max   |
+    |-------|---------------------------------------------------|--------|--------|-------|
+    | 0-2   | position X, Y, Z relative to the ground station   | m      | -200   | 200   |
+    | 3-5   | velocity over ground X', Y', Z'                   | m/s    | -60    | 60    |
+    | 6     | roll phi                                          | rad    | -pi    | pi    |
+    | 7     | pitch theta                                       | rad    | -pi/2  | pi/2  |
+    | 8, 9  | sin psi, cos psi (yaw)                            | 1      | -1     | 1     |
+    | 10-12 | Euler rates phi', theta', psi'                    | rad/s  | -20    | 20    |
+    | 13    | pitot airspeed                                    | m/s    | -20    | 60    |
+    | 14-16 | body specific force (IMU, FRD)                    | m/s^2  | -200   | 200   |
+    | 17-19 | p^I - position                                    | m      | -400   | 400   |
+    | 20-22 | p^II - position                                   | m      | -400   | 400   |
+    | 23    | active turn zone: +1 toward p^I, -1 toward p^II   | 1      | -1     | 1     |
+    | 24    | (ground station) free tether length               | m      | 0      | 200   |
+    | 25    | (ground station) tether speed, + paying out       | m/s    | -50    | 50    |
+    | 26    | (ground station) spring compression               | m      | 0      | 0.5   |
 
     ## Rewards
 
-    The sum of named terms returned in ``info["reward_terms"]`` (they add up to the reward):
-    flying the pattern between its two turn zones at the target altitude, with low tether force
-    and short tether. See ``docs/tasks.md``.
+    The sum of the named terms returned in ``info["reward_terms"]`` (they add up to the reward):
+    ``progress`` along the pattern between its two turn zones, ``zone_bonus`` for reaching the
+    active zone, and penalties ``altitude`` (error to the target altitude), ``tension`` (tether
+    force), ``tether_length``, ``bank`` and ``termination``. Weights: the ``reward`` option
+    (``RewardParams``). See ``docs/tasks.md``.
 
     ## Starting State
 
@@ -349,8 +366,9 @@ class TakeoffFigureEightEnv(TetherflyEnv):
 
     ## Observation Space
 
-    As in ``FigureEight-v0``: on-board measurements plus the pattern definition, float32 with
-    finite bounds; the list is ``env.unwrapped.observation_names``.
+    As in ``FigureEight-v0`` (the table there): 24 on-board measurements and pattern entries,
+    27 with ``observe_ground_station=True``; float32 with finite bounds. On the slide, before the
+    launch, the aircraft measures standstill and gravity only.
 
     ## Rewards
 
