@@ -23,6 +23,7 @@ pub mod mission;
 pub mod rng;
 pub mod sensors;
 pub mod sim;
+pub mod task;
 pub mod tether;
 pub mod trim;
 pub mod wind;

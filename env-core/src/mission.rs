@@ -110,7 +110,7 @@ pub struct MissionLog {
 /// Runs the whole system and its controller together, sampling the controller every
 /// `CONTROL_PERIOD_S` (zero-order hold in between). Public so that environments can drive the
 /// same loop step by step.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct ClosedLoop {
     pub sim: Simulation,
     pub controller: ReferenceController,

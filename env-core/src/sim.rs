@@ -221,6 +221,8 @@ pub struct Events {
     pub tether_limit_s: Option<f64>,
 }
 
+// Clone: environments are cloned (batched rollouts, snapshots); every part is plain data.
+#[derive(Clone)]
 enum Plant {
     SixDof(Box<SixDofAircraft>),
     Simplified(SimplifiedAircraft),
@@ -256,6 +258,7 @@ pub struct Snapshot {
 }
 
 /// The simulated system.
+#[derive(Clone)]
 pub struct Simulation {
     p: SimParams,
     t_s: f64,
@@ -461,6 +464,12 @@ impl Simulation {
 
     pub fn altitude_m(&self) -> f64 {
         -self.position_ned_m().z
+    }
+
+    /// The slide pulley, where the free tether leaves the ground station, in the paper's frame
+    /// (X, Y, Z up) (m): for drawing the line.
+    pub fn pulley_xyz_m(&self) -> [f64; 3] {
+        xyz_from_ned(&self.pulley_ned_m()).into()
     }
 
     fn pulley_ned_m(&self) -> Vec3 {

@@ -1,0 +1,565 @@
+//! [`TaskEnv`]: one environment instance: its simulation, its RNGs and the task's state.
+
+use rand::{Rng, SeedableRng};
+
+use super::observation::{MAX_OBS_DIM, obs_dim, write_observation, zone_code};
+use super::params::{ActionMode, TaskKind, TaskParams};
+use super::reward::{RewardAccumulator, RewardTerms};
+use super::{TaskError, TerminationCause, normalized_to_range};
+use crate::controller::{
+    CONTROL_PERIOD_S, ControlInputs, LowLevelController, Phase, References, Target,
+};
+use crate::measurements::OnboardMeasurements;
+use crate::mission::{ClosedLoop, MissionParams};
+use crate::rng::SimRng;
+use crate::sim::Contact;
+use crate::wind::WindParams;
+
+/// Attempts at a FigureEight reset before giving up: each failed take-off (crash, divergence,
+/// no safe altitude within [`MAX_TAKEOFF_S`]) redraws the episode with the next seed.
+pub const MAX_RESET_ATTEMPTS: u32 = 5;
+/// A FigureEight reset fails if the reference controller has not reached the safe altitude
+/// after this long (s); it does so in about 4 s in the paper's conditions.
+pub const MAX_TAKEOFF_S: f64 = 60.0;
+
+/// What one step returns besides the observation (read with [`TaskEnv::observation`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepOutcome {
+    /// The reward: `terms.total()`.
+    pub reward: f64,
+    pub terms: RewardTerms,
+    pub terminated: bool,
+    /// True when the episode reached its length without terminating.
+    pub truncated: bool,
+    pub termination: Option<TerminationCause>,
+    /// Simulated time (s) since the system stood on the slide.
+    pub t_s: f64,
+    /// The task's phase (see [`TaskEnv::phase`]).
+    pub phase: Phase,
+    /// +1 toward p^I, -1 toward p^II.
+    pub active_zone: i8,
+}
+
+/// What a viewer needs to draw the current instant (paper frame, Z up).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RenderState {
+    pub position_xyz_m: [f64; 3],
+    pub roll_rad: f64,
+    pub pitch_rad: f64,
+    pub yaw_rad: f64,
+    /// The slide pulley, where the free line leaves the station (m).
+    pub pulley_xyz_m: [f64; 3],
+    /// Free line length minus the straight distance, where positive (m).
+    pub tether_slack_m: f64,
+    pub tether_tension_n: f64,
+    /// p^I, p^II (m).
+    pub targets_xyz_m: [[f64; 3]; 2],
+    pub active_zone: i8,
+    pub t_s: f64,
+    /// Wind at the aircraft (m/s).
+    pub wind_xyz_m_s: [f64; 3],
+}
+
+/// The state of the episode in progress.
+#[derive(Debug, Clone)]
+struct Episode {
+    cl: ClosedLoop,
+    /// The low-level loops that track guidance actions.
+    low: LowLevelController,
+    /// The latest 50 Hz sensor sample: the observation's source, and the low level's input at
+    /// the next tick (the zero-order hold of the prototype's sampled loop).
+    meas: OnboardMeasurements,
+    phase: Phase,
+    zone: Target,
+    /// Horizontal distance to the active target at the last tick (m).
+    zone_distance_m: f64,
+    /// Uninterrupted stall so far (s).
+    stalled_s: f64,
+    steps: u64,
+    done: bool,
+    start_t_s: f64,
+    wind: WindParams,
+    episode_seed: u64,
+    sim_seed: u64,
+}
+
+/// One environment: owns its simulation, its episode RNG and its seed sequence.
+///
+/// Seeding: the constructor seed starts the instance's seed sequence (PCG64); every reset draws
+/// the episode seed from it, and `reset(Some(seed))` first restarts the sequence from `seed`
+/// (so `new(p, s)` then `reset(None)` is the episode of `reset(Some(s))`). The episode seed
+/// seeds the episode RNG, which draws the random wind and then the simulation's seed.
+#[derive(Debug, Clone)]
+pub struct TaskEnv {
+    params: TaskParams,
+    mission: MissionParams,
+    targets_xyz_m: [[f64; 3]; 2],
+    /// Take-off direction (cos, sin) and the targets projected on it: eq. 29.
+    takeoff_dir: [f64; 2],
+    targets_projected_m: [f64; 2],
+    /// Distance from the station to the targets' centre (m): the tether-length penalty's
+    /// reference.
+    centre_distance_m: f64,
+    seed_seq: SimRng,
+    ticks_per_decision: u32,
+    max_steps: u64,
+    dim: usize,
+    obs: [f32; MAX_OBS_DIM],
+    episode: Option<Episode>,
+}
+
+fn horizontal_distance_m(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+impl TaskEnv {
+    /// Validates the parameters; no episode yet (call [`TaskEnv::reset`]).
+    pub fn new(params: &TaskParams, seed: u64) -> Result<Self, TaskError> {
+        let params = params.clone().normalized();
+        params.validate()?;
+        let mission = params.mission.clone();
+        // Built once to check that the controller's parameters are consistent.
+        LowLevelController::new(&mission.controller.low)?;
+        let high = &mission.controller.high;
+        let targets_xyz_m = [high.target_1_xyz_m, high.target_2_xyz_m];
+        let g = high.takeoff_course_rad;
+        let takeoff_dir = [g.cos(), g.sin()];
+        let project = |p: [f64; 3]| takeoff_dir[0] * p[0] + takeoff_dir[1] * p[1];
+        let centre: [f64; 3] =
+            std::array::from_fn(|i| 0.5 * (targets_xyz_m[0][i] + targets_xyz_m[1][i]));
+        Ok(Self {
+            ticks_per_decision: params.ticks_per_decision(),
+            max_steps: params.max_episode_steps(),
+            dim: obs_dim(params.observe_ground_station),
+            targets_projected_m: [project(targets_xyz_m[0]), project(targets_xyz_m[1])],
+            centre_distance_m: centre.iter().map(|c| c * c).sum::<f64>().sqrt(),
+            takeoff_dir,
+            targets_xyz_m,
+            mission,
+            params,
+            seed_seq: SimRng::seed_from_u64(seed),
+            obs: [0.0; MAX_OBS_DIM],
+            episode: None,
+        })
+    }
+
+    /// The validated parameters (with `mission.sim.plant` and `.sensors` set from the task's).
+    pub fn params(&self) -> &TaskParams {
+        &self.params
+    }
+
+    pub fn obs_dim(&self) -> usize {
+        self.dim
+    }
+
+    /// The current observation (length [`TaskEnv::obs_dim`]); zeros before the first reset.
+    pub fn observation(&self) -> &[f32] {
+        &self.obs[..self.dim]
+    }
+
+    /// Starts a new episode and returns its first observation. `Some(seed)` restarts the seed
+    /// sequence from `seed`; `None` continues it.
+    pub fn reset(&mut self, seed: Option<u64>) -> Result<&[f32], TaskError> {
+        if let Some(s) = seed {
+            self.seed_seq = SimRng::seed_from_u64(s);
+        }
+        self.episode = None;
+        let mut last = String::new();
+        let attempts = match self.params.kind {
+            TaskKind::FigureEight => MAX_RESET_ATTEMPTS,
+            // From standstill nothing can fail before the agent acts.
+            TaskKind::TakeoffFigureEight => 1,
+        };
+        for _ in 0..attempts {
+            let episode_seed: u64 = self.seed_seq.random();
+            match self.start_episode(episode_seed)? {
+                Ok(ep) => {
+                    self.episode = Some(ep);
+                    self.write_obs();
+                    return Ok(self.observation());
+                }
+                Err(cause) => last = cause,
+            }
+        }
+        Err(TaskError::ResetFailed {
+            attempts,
+            cause: last,
+        })
+    }
+
+    /// Builds the episode of `episode_seed`. The outer error is a parameter error; the inner
+    /// one a failed take-off (FigureEight), to be retried with another seed.
+    fn start_episode(&self, episode_seed: u64) -> Result<Result<Episode, String>, TaskError> {
+        let mut rng = SimRng::seed_from_u64(episode_seed);
+        let wind = self
+            .params
+            .wind
+            .draw(&mut rng, self.mission.sim.takeoff_course_rad)?;
+        let sim_seed: u64 = rng.random();
+        let mut mission = self.mission.clone();
+        mission.sim.wind = wind.clone();
+        let mut cl = ClosedLoop::new(&mission, sim_seed)?;
+        let mut low = LowLevelController::new(&mission.controller.low)?;
+        let phase = match self.params.kind {
+            TaskKind::TakeoffFigureEight => Phase::WaitingOnSlide,
+            TaskKind::FigureEight => {
+                // The reference controller flies until the safe-altitude switch (eq. 26); the
+                // agent takes over where the paper's transition begins.
+                loop {
+                    if let Err(e) = cl.sample() {
+                        return Ok(Err(format!("take-off diverged: {e}")));
+                    }
+                    if cl.sim.contact() == Contact::Crashed {
+                        return Ok(Err(format!(
+                            "the reference take-off crashed at t = {:.2} s",
+                            cl.sim.time_s()
+                        )));
+                    }
+                    if cl.controller.high().state().phase == Phase::Transition {
+                        break;
+                    }
+                    if cl.sim.time_s() > MAX_TAKEOFF_S {
+                        return Ok(Err(format!(
+                            "the reference take-off did not reach the safe altitude in \
+                             {MAX_TAKEOFF_S} s"
+                        )));
+                    }
+                }
+                // Continue the controller's loops (their memory, if any) rather than restart.
+                low = cl.controller.low().clone();
+                Phase::Transition
+            }
+        };
+        let meas = cl.sim.sample_measurements();
+        let truth = cl.sim.true_measurements().position_xyz_m;
+        // The zone the reference controller chose at the switch (eq. 26), or the farthest.
+        let zone = match cl.controller.high().state().active_target {
+            Some(t) if phase == Phase::Transition => t,
+            _ => self.farthest_target(truth),
+        };
+        Ok(Ok(Episode {
+            low,
+            meas,
+            phase,
+            zone,
+            zone_distance_m: horizontal_distance_m(self.targets_xyz_m[zone.index()], truth),
+            stalled_s: 0.0,
+            steps: 0,
+            done: false,
+            start_t_s: cl.sim.time_s(),
+            cl,
+            wind,
+            episode_seed,
+            sim_seed,
+        }))
+    }
+
+    /// The target farthest from `pos` in (X, Y), p^I on a tie (as the controller at eq. 26).
+    fn farthest_target(&self, pos: [f64; 3]) -> Target {
+        let [t1, t2] = self.targets_xyz_m;
+        if horizontal_distance_m(t2, pos) > horizontal_distance_m(t1, pos) {
+            Target::P2
+        } else {
+            Target::P1
+        }
+    }
+
+    /// Eq. 29 along the take-off course: p^I if s < s(p^II) + delta_X, p^II if s > s(p^I) -
+    /// delta_X, else keep; s = u . p_XY.
+    fn switched_zone(&self, zone: Target, pos: [f64; 3]) -> Target {
+        let s = self.takeoff_dir[0] * pos[0] + self.takeoff_dir[1] * pos[1];
+        let [s1, s2] = self.targets_projected_m;
+        let tol = self.mission.controller.high.switch_tolerance_m;
+        if s < s2 + tol {
+            Target::P1
+        } else if s > s1 - tol {
+            Target::P2
+        } else {
+            zone
+        }
+    }
+
+    fn write_obs(&mut self) {
+        let Some(ep) = &self.episode else { return };
+        let ground = self
+            .params
+            .observe_ground_station
+            .then(|| ep.cl.sim.ground_measurements());
+        write_observation(
+            &mut self.obs[..self.dim],
+            &ep.meas,
+            &self.targets_xyz_m,
+            ep.zone,
+            ground.as_ref(),
+        );
+    }
+
+    /// Maps a normalised action to the plant's references or inputs. Finite values outside
+    /// [-1, 1] are clipped; NaN or inf is an error.
+    fn map_action(&self, action: &[f32; 3]) -> Result<Command, TaskError> {
+        let mut a = [0.0f64; 3];
+        for (i, x) in action.iter().enumerate() {
+            if !x.is_finite() {
+                return Err(TaskError::InvalidAction {
+                    index: i,
+                    value: *x,
+                });
+            }
+            a[i] = f64::from(x.clamp(-1.0, 1.0));
+        }
+        Ok(match self.params.action_mode {
+            ActionMode::Guidance => {
+                let g = &self.params.guidance;
+                Command::Guidance(References {
+                    roll_rad: normalized_to_range(a[0], g.roll_ref_rad),
+                    pitch_rad: normalized_to_range(a[1], g.pitch_ref_rad),
+                    airspeed_m_s: normalized_to_range(a[2], g.airspeed_ref_m_s),
+                })
+            }
+            ActionMode::Surfaces => {
+                let s = &self.params.surfaces;
+                Command::Surfaces(ControlInputs {
+                    aileron_rad: normalized_to_range(a[0], s.aileron_rad),
+                    elevator_rad: normalized_to_range(a[1], s.elevator_rad),
+                    thrust_n: normalized_to_range(a[2], s.thrust_n),
+                })
+            }
+        })
+    }
+
+    /// The references (guidance) or inputs (surfaces) an action maps to, for inspection.
+    pub fn command_of(&self, action: &[f32; 3]) -> Result<Command, TaskError> {
+        self.map_action(action)
+    }
+
+    /// Advances one decision period: `decision_period_s / 0.02` control ticks, at each of which
+    /// the low level (guidance) or the held inputs (surfaces) drive the plant for 20 ms and the
+    /// sensors sample. Stops early at the tick that terminates the episode.
+    pub fn step(&mut self, action: &[f32; 3]) -> Result<StepOutcome, TaskError> {
+        let command = self.map_action(action)?;
+        let ticks = self.ticks_per_decision;
+        let max_steps = self.max_steps;
+        let Some(mut ep) = self.episode.take() else {
+            return Err(TaskError::NotReset);
+        };
+        if ep.done {
+            self.episode = Some(ep);
+            return Err(TaskError::EpisodeOver);
+        }
+        let mut acc = RewardAccumulator::default();
+        let mut cause = None;
+        for _ in 0..ticks {
+            cause = self.tick(&mut ep, &command, &mut acc);
+            if cause.is_some() {
+                break;
+            }
+        }
+        ep.steps += 1;
+        let terminated = cause.is_some();
+        let truncated = !terminated && ep.steps >= max_steps;
+        ep.done = terminated || truncated;
+        let terms = acc.terms(&self.params.reward, terminated);
+        let outcome = StepOutcome {
+            reward: terms.total(),
+            terms,
+            terminated,
+            truncated,
+            termination: cause,
+            t_s: ep.cl.sim.time_s(),
+            phase: ep.phase,
+            active_zone: zone_code(ep.zone) as i8,
+        };
+        self.episode = Some(ep);
+        self.write_obs();
+        Ok(outcome)
+    }
+
+    /// One 50 Hz control tick; returns the termination cause, if any.
+    fn tick(
+        &self,
+        ep: &mut Episode,
+        command: &Command,
+        acc: &mut RewardAccumulator,
+    ) -> Option<TerminationCause> {
+        let mut inputs = match command {
+            Command::Guidance(refs) => ep.low.update(refs, &ep.meas, CONTROL_PERIOD_S),
+            Command::Surfaces(u) => *u,
+        };
+        let steps_per_sample = ep.cl.steps_per_sample();
+        let sim = &mut ep.cl.sim;
+        if sim.contact() == Contact::OnSlide && !sim.ground_station().launched() {
+            // Until the ground station starts the launch the aircraft is latched on the cradle
+            // with its motor and servos disarmed (the paper's passive wait, Sec. III-B-3): the
+            // simulated slide is free along the rails before the launch, so thrust would push
+            // it off at zero speed.
+            inputs = ControlInputs::default();
+        }
+        sim.set_inputs(inputs);
+        for _ in 0..steps_per_sample {
+            if sim.step().is_err() {
+                return Some(TerminationCause::Numerical);
+            }
+        }
+        ep.meas = sim.sample_measurements();
+        let truth = sim.true_measurements();
+        if !truth.is_finite() || !ep.meas.is_finite() {
+            return Some(TerminationCause::Numerical);
+        }
+        let dt = CONTROL_PERIOD_S;
+        let pos = truth.position_xyz_m;
+        let contact = sim.contact();
+
+        // The task's phase and zone: eq. 26 picks the farthest target at the safe altitude,
+        // eq. 29 switches from then on.
+        let mut zone = ep.zone;
+        let was_pattern = matches!(ep.phase, Phase::Transition | Phase::FigureEight);
+        match ep.phase {
+            Phase::WaitingOnSlide | Phase::Climb => {
+                if contact != Contact::OnSlide {
+                    ep.phase = Phase::Climb;
+                }
+                if ep.phase == Phase::Climb
+                    && pos[2] >= self.mission.controller.high.safe_altitude_m
+                {
+                    ep.phase = Phase::Transition;
+                }
+                zone = self.farthest_target(pos);
+            }
+            Phase::Transition | Phase::FigureEight => {
+                zone = self.switched_zone(zone, pos);
+            }
+        }
+        // Progress toward the target that was active during this tick, then the switch.
+        let target = self.targets_xyz_m[ep.zone.index()];
+        let d = horizontal_distance_m(target, pos);
+        acc.progress_m += ep.zone_distance_m - d;
+        ep.zone_distance_m = d;
+        if zone != ep.zone {
+            if was_pattern {
+                acc.switches += 1;
+                ep.phase = Phase::FigureEight;
+            }
+            ep.zone = zone;
+            ep.zone_distance_m = horizontal_distance_m(self.targets_xyz_m[zone.index()], pos);
+        }
+        let w = &self.params.reward;
+        let z_ref = self.targets_xyz_m[ep.zone.index()][2];
+        acc.altitude_error_m_s += (pos[2] - z_ref).abs() * dt;
+        let tether = sim.tether();
+        acc.tension_n_s += tether.tension_n * dt;
+        let free_m = sim.ground_station().free_length_m();
+        acc.excess_line_m_s += (free_m - self.centre_distance_m).max(0.0) * dt;
+        acc.bank_excess_rad_s += (truth.roll_rad.abs() - w.bank_threshold_rad).max(0.0) * dt;
+
+        // Termination, in order of precedence.
+        if contact == Contact::Crashed {
+            return Some(TerminationCause::Crash);
+        }
+        if sim.ground_station().tether_out_m() >= self.mission.sim.tether.max_length_m {
+            return Some(TerminationCause::TetherLimit);
+        }
+        let stalled = contact == Contact::Flying
+            && sim
+                .six_dof()
+                .is_some_and(|a| a.aero_state().stall_blend > 0.5);
+        ep.stalled_s = if stalled { ep.stalled_s + dt } else { 0.0 };
+        let env = &self.params.envelope;
+        // The stall's duration counts this tick: a single stalled sample lasts dt.
+        if stalled && ep.stalled_s >= env.max_stall_s.max(dt) - 1e-9 {
+            return Some(TerminationCause::Stall);
+        }
+        if contact == Contact::Flying {
+            let dist = pos.iter().map(|c| c * c).sum::<f64>().sqrt();
+            if pos[2] > env.max_altitude_m
+                || dist > env.max_distance_m
+                || truth.roll_rad.abs() > env.max_abs_roll_rad
+                || truth.pitch_rad.abs() > env.max_abs_pitch_rad
+                || truth.airspeed_m_s < env.min_airspeed_m_s
+            {
+                return Some(TerminationCause::Envelope);
+            }
+        }
+        None
+    }
+
+    /// The task's phase, named as the controller's: `waiting_on_slide` on the slide, `climb`
+    /// in flight below the safe altitude, `transition` from the safe altitude (where the
+    /// FigureEight episodes start) to the first zone switch, `figure_eight` after it.
+    pub fn phase(&self) -> Option<Phase> {
+        self.episode.as_ref().map(|e| e.phase)
+    }
+
+    /// The active turn zone (+1 toward p^I, -1 toward p^II), `None` before the first reset.
+    pub fn active_zone(&self) -> Option<i8> {
+        self.episode.as_ref().map(|e| zone_code(e.zone) as i8)
+    }
+
+    /// True once the episode has terminated or been truncated (or before the first reset).
+    pub fn is_done(&self) -> bool {
+        self.episode.as_ref().is_none_or(|e| e.done)
+    }
+
+    /// Decisions taken in this episode.
+    pub fn steps(&self) -> u64 {
+        self.episode.as_ref().map_or(0, |e| e.steps)
+    }
+
+    /// Simulated time (s) since standstill; 0 before the first reset.
+    pub fn time_s(&self) -> f64 {
+        self.episode.as_ref().map_or(0.0, |e| e.cl.sim.time_s())
+    }
+
+    /// Simulated time (s) at which the agent took over.
+    pub fn episode_start_s(&self) -> Option<f64> {
+        self.episode.as_ref().map(|e| e.start_t_s)
+    }
+
+    /// The seed of the current episode (drawn from the seed sequence).
+    pub fn episode_seed(&self) -> Option<u64> {
+        self.episode.as_ref().map(|e| e.episode_seed)
+    }
+
+    /// The seed of the current episode's simulation (`Simulation::new`, `run_mission`).
+    pub fn sim_seed(&self) -> Option<u64> {
+        self.episode.as_ref().map(|e| e.sim_seed)
+    }
+
+    /// The wind of the current episode.
+    pub fn wind(&self) -> Option<&WindParams> {
+        self.episode.as_ref().map(|e| &e.wind)
+    }
+
+    /// The closed loop of the current episode (read access: simulation state, for tests and
+    /// viewers; a policy must not read it).
+    pub fn closed_loop(&self) -> Option<&ClosedLoop> {
+        self.episode.as_ref().map(|e| &e.cl)
+    }
+
+    /// Data to draw the current instant; `None` before the first reset.
+    pub fn render_state(&self) -> Option<RenderState> {
+        let ep = self.episode.as_ref()?;
+        let s = ep.cl.sim.snapshot();
+        Some(RenderState {
+            position_xyz_m: s.position_xyz_m,
+            roll_rad: s.roll_rad,
+            pitch_rad: s.pitch_rad,
+            yaw_rad: s.yaw_rad,
+            pulley_xyz_m: ep.cl.sim.pulley_xyz_m(),
+            tether_slack_m: s.slack_m,
+            tether_tension_n: s.tether_tension_n,
+            targets_xyz_m: self.targets_xyz_m,
+            active_zone: zone_code(ep.zone) as i8,
+            t_s: s.t_s,
+            wind_xyz_m_s: s.wind_xyz_m_s,
+        })
+    }
+}
+
+/// An action mapped to physical units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Command {
+    /// References for the low-level loops.
+    Guidance(References),
+    /// Plant inputs, held.
+    Surfaces(ControlInputs),
+}

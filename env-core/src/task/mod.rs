@@ -1,0 +1,139 @@
+//! The reinforcement-learning tasks: observation, action mapping, reward, termination and
+//! reset, in Rust, so that every front end (Python single env, batched env) shares one
+//! definition. `docs/tasks.md` is the user-facing description.
+//!
+//! - [`TaskParams`]: which task ([`TaskKind`]), the action mode, plant, wind ([`WindSpec`]),
+//!   decision period, episode length, sensors, the mission (system and reference controller,
+//!   whose targets define the pattern), reward weights ([`RewardParams`]), action ranges and the
+//!   flight [`Envelope`]. [`task_config`] applies the Python keyword options.
+//! - [`TaskEnv`]: one environment; `reset(seed)`, `step(action)`, `observation()`.
+//! - [`ReferencePolicyCore`]: the paper's controller acting on the observation only.
+//!
+//! ```
+//! use tetherfly_core::task::{TaskEnv, task_config};
+//! let params = task_config("tetherfly/FigureEight-v0", r#"{"wind": "calm"}"#).unwrap();
+//! let mut env = TaskEnv::new(&params, 0).unwrap();
+//! env.reset(Some(42)).unwrap();
+//! let out = env.step(&[0.0, 0.3, 0.1]).unwrap();
+//! assert!(out.reward.is_finite() && env.observation().len() == env.obs_dim());
+//! ```
+
+mod env;
+mod observation;
+mod options;
+mod params;
+mod policy;
+mod reward;
+
+use thiserror::Error;
+
+use crate::error::{Error as CoreError, ParamError};
+
+pub use env::{Command, MAX_RESET_ATTEMPTS, MAX_TAKEOFF_S, RenderState, StepOutcome, TaskEnv};
+pub use observation::{
+    IDX_TARGET_1, IDX_TARGET_2, IDX_ZONE, MAX_OBS_DIM, OBS_DIM_ONBOARD, OBS_DIM_WITH_GROUND,
+    measurements_from_observation, obs_dim, observation_high, observation_low, observation_names,
+};
+pub use options::{MISSION_OPTION_KEYS, TASK_OPTION_KEYS, mission_config, task_config};
+pub use params::{
+    ActionMode, Envelope, FIGURE_EIGHT_ID, GuidanceRanges, SurfaceRanges, TAKEOFF_FIGURE_EIGHT_ID,
+    TASK_IDS, TaskKind, TaskParams, WindSpec,
+};
+pub use policy::{POLICY_STATE_DIM, ReferencePolicyCore, decode_state, encode_state};
+pub use reward::{REWARD_TERM_NAMES, RewardParams, RewardTerms};
+
+/// Names of the three action components per mode, with their units (of the physical value
+/// that -1 .. 1 maps to).
+pub fn action_names(mode: ActionMode) -> [(&'static str, &'static str); 3] {
+    match mode {
+        ActionMode::Guidance => [
+            ("roll_ref", "rad"),
+            ("pitch_ref", "rad"),
+            ("airspeed_ref", "m/s"),
+        ],
+        ActionMode::Surfaces => [("aileron", "rad"), ("elevator", "rad"), ("thrust", "N")],
+    }
+}
+
+/// Why an episode terminated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum TerminationCause {
+    /// Ground contact after lift-off.
+    Crash,
+    /// A stall that lasted `envelope.max_stall_s`.
+    Stall,
+    /// All the line paid out (`mission.sim.tether.max_length_m`).
+    TetherLimit,
+    /// Out of the flight envelope ([`Envelope`]).
+    Envelope,
+    /// The state became non-finite.
+    Numerical,
+}
+
+impl TerminationCause {
+    /// Stable names: "crash", "stall", "tether_limit", "envelope", "numerical".
+    pub const NAMES: [&'static str; 5] =
+        ["crash", "stall", "tether_limit", "envelope", "numerical"];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Crash => "crash",
+            Self::Stall => "stall",
+            Self::TetherLimit => "tether_limit",
+            Self::Envelope => "envelope",
+            Self::Numerical => "numerical",
+        }
+    }
+}
+
+/// Errors of the task API.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum TaskError {
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    #[error(transparent)]
+    Simulation(#[from] CoreError),
+    /// A NaN or infinite action component.
+    #[error("action[{index}] = {value} is not finite: actions must be finite values in [-1, 1]")]
+    InvalidAction { index: usize, value: f32 },
+    #[error("step() before the first reset(): call reset() first")]
+    NotReset,
+    #[error("the episode has ended (terminated or truncated): call reset() before step()")]
+    EpisodeOver,
+    /// The FigureEight reset's reference take-off failed for every seed tried.
+    #[error("reset failed after {attempts} attempts: {cause}")]
+    ResetFailed { attempts: u32, cause: String },
+    #[error("policy state component {index} = {value}: allowed {allowed}")]
+    InvalidPolicyState {
+        index: usize,
+        value: f64,
+        allowed: &'static str,
+    },
+    #[error("expected {what} of length {expected}, got {got}")]
+    Shape {
+        what: &'static str,
+        expected: usize,
+        got: usize,
+    },
+}
+
+/// Maps a in [-1, 1] linearly onto [lo, hi]; the ends map exactly onto lo and hi (the
+/// two-weight form, not lo + t (hi - lo), which can miss hi by one ulp).
+pub fn normalized_to_range(a: f64, [lo, hi]: [f64; 2]) -> f64 {
+    let t = 0.5 * (a + 1.0);
+    (1.0 - t) * lo + t * hi
+}
+
+/// The inverse of [`normalized_to_range`], saturated to [-1, 1].
+pub fn range_to_normalized(v: f64, [lo, hi]: [f64; 2]) -> f32 {
+    let a = 2.0 * (v - lo) / (hi - lo) - 1.0;
+    // NaN (a non-finite reference) maps to the middle rather than escaping.
+    if a.is_nan() {
+        0.0
+    } else {
+        a.clamp(-1.0, 1.0) as f32
+    }
+}
+
+#[cfg(test)]
+mod tests;

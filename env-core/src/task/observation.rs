@@ -1,0 +1,307 @@
+//! The observation: on-board measurements, the pattern relative to the aircraft and the active
+//! turn zone, optionally the ground station's signals; float32, clipped to finite bounds.
+//!
+//! Order (fixed; indices are part of the task's definition, see `docs/tasks.md`):
+//!
+//! | index | name | unit | bounds |
+//! |---|---|---|---|
+//! | 0-2 | position X, Y, Z relative to the ground station | m | [-200, 200] |
+//! | 3-5 | velocity over ground X', Y', Z' | m/s | [-60, 60] |
+//! | 6 | roll phi | rad | [-pi, pi] |
+//! | 7 | pitch theta | rad | [-pi/2, pi/2] |
+//! | 8, 9 | sin psi, cos psi (yaw) | 1 | [-1, 1] |
+//! | 10-12 | Euler rates phi', theta', psi' | rad/s | [-20, 20] |
+//! | 13 | pitot airspeed | m/s | [-20, 60] |
+//! | 14-16 | body specific force (IMU, FRD) | m/s^2 | [-200, 200] |
+//! | 17-19 | p^I - position | m | [-400, 400] |
+//! | 20-22 | p^II - position | m | [-400, 400] |
+//! | 23 | active turn zone: +1 toward p^I, -1 toward p^II | 1 | [-1, 1] |
+//! | 24 | (ground station) free tether length | m | [0, 200] |
+//! | 25 | (ground station) tether speed, positive paying out | m/s | [-50, 50] |
+//! | 26 | (ground station) spring compression | m | [0, 0.5] |
+
+use std::f32::consts::{FRAC_PI_2, PI};
+
+use crate::controller::Target;
+use crate::measurements::{GroundMeasurements, OnboardMeasurements};
+
+/// Components without the ground station.
+pub const OBS_DIM_ONBOARD: usize = 24;
+/// Components with the ground station.
+pub const OBS_DIM_WITH_GROUND: usize = 27;
+/// The largest observation (for fixed buffers).
+pub const MAX_OBS_DIM: usize = OBS_DIM_WITH_GROUND;
+
+/// Index of the first component of p^I - position.
+pub const IDX_TARGET_1: usize = 17;
+/// Index of the first component of p^II - position.
+pub const IDX_TARGET_2: usize = 20;
+/// Index of the active zone.
+pub const IDX_ZONE: usize = 23;
+
+/// (name, unit, low, high) of every component, in order.
+const COMPONENTS: [(&str, &str, f32, f32); MAX_OBS_DIM] = [
+    ("position_x", "m", -200.0, 200.0),
+    ("position_y", "m", -200.0, 200.0),
+    ("position_z", "m", -200.0, 200.0),
+    ("velocity_x", "m/s", -60.0, 60.0),
+    ("velocity_y", "m/s", -60.0, 60.0),
+    ("velocity_z", "m/s", -60.0, 60.0),
+    ("roll", "rad", -PI, PI),
+    ("pitch", "rad", -FRAC_PI_2, FRAC_PI_2),
+    ("sin_yaw", "1", -1.0, 1.0),
+    ("cos_yaw", "1", -1.0, 1.0),
+    ("roll_rate", "rad/s", -20.0, 20.0),
+    ("pitch_rate", "rad/s", -20.0, 20.0),
+    ("yaw_rate", "rad/s", -20.0, 20.0),
+    ("airspeed", "m/s", -20.0, 60.0),
+    ("specific_force_x", "m/s^2", -200.0, 200.0),
+    ("specific_force_y", "m/s^2", -200.0, 200.0),
+    ("specific_force_z", "m/s^2", -200.0, 200.0),
+    ("target_1_rel_x", "m", -400.0, 400.0),
+    ("target_1_rel_y", "m", -400.0, 400.0),
+    ("target_1_rel_z", "m", -400.0, 400.0),
+    ("target_2_rel_x", "m", -400.0, 400.0),
+    ("target_2_rel_y", "m", -400.0, 400.0),
+    ("target_2_rel_z", "m", -400.0, 400.0),
+    ("active_zone", "1", -1.0, 1.0),
+    ("tether_length", "m", 0.0, 200.0),
+    ("tether_speed", "m/s", -50.0, 50.0),
+    ("spring_compression", "m", 0.0, 0.5),
+];
+
+/// The observation's size for a task.
+pub fn obs_dim(observe_ground_station: bool) -> usize {
+    if observe_ground_station {
+        OBS_DIM_WITH_GROUND
+    } else {
+        OBS_DIM_ONBOARD
+    }
+}
+
+/// (name, unit) of the first `dim` components.
+pub fn observation_names(observe_ground_station: bool) -> Vec<(&'static str, &'static str)> {
+    COMPONENTS[..obs_dim(observe_ground_station)]
+        .iter()
+        .map(|c| (c.0, c.1))
+        .collect()
+}
+
+/// Lower bounds of the first `dim` components.
+pub fn observation_low(observe_ground_station: bool) -> Vec<f32> {
+    COMPONENTS[..obs_dim(observe_ground_station)]
+        .iter()
+        .map(|c| c.2)
+        .collect()
+}
+
+/// Upper bounds of the first `dim` components.
+pub fn observation_high(observe_ground_station: bool) -> Vec<f32> {
+    COMPONENTS[..obs_dim(observe_ground_station)]
+        .iter()
+        .map(|c| c.3)
+        .collect()
+}
+
+/// +1 toward p^I, -1 toward p^II.
+pub fn zone_code(target: Target) -> f32 {
+    match target {
+        Target::P1 => 1.0,
+        Target::P2 => -1.0,
+    }
+}
+
+/// Writes the observation into `out` (length [`obs_dim`]), clipped to the bounds. A NaN
+/// component becomes 0 (then clipped), an infinite one its bound: no NaN or inf can escape.
+/// Returns false when any input was non-finite (the caller terminates with "numerical").
+pub fn write_observation(
+    out: &mut [f32],
+    meas: &OnboardMeasurements,
+    targets_xyz_m: &[[f64; 3]; 2],
+    active: Target,
+    ground: Option<&GroundMeasurements>,
+) -> bool {
+    let p = meas.position_xyz_m;
+    let v = meas.velocity_xyz_m_s;
+    let r = meas.euler_rates_rad_s;
+    let f = meas.specific_force_body_m_s2;
+    let (t1, t2) = (targets_xyz_m[0], targets_xyz_m[1]);
+    let (sin_yaw, cos_yaw) = meas.yaw_rad.sin_cos();
+    let raw: [f64; OBS_DIM_ONBOARD] = [
+        p[0],
+        p[1],
+        p[2],
+        v[0],
+        v[1],
+        v[2],
+        meas.roll_rad,
+        meas.pitch_rad,
+        sin_yaw,
+        cos_yaw,
+        r[0],
+        r[1],
+        r[2],
+        meas.airspeed_m_s,
+        f[0],
+        f[1],
+        f[2],
+        t1[0] - p[0],
+        t1[1] - p[1],
+        t1[2] - p[2],
+        t2[0] - p[0],
+        t2[1] - p[1],
+        t2[2] - p[2],
+        f64::from(zone_code(active)),
+    ];
+    let mut finite = true;
+    let mut put = |i: usize, x: f64| {
+        finite &= x.is_finite();
+        let (_, _, lo, hi) = COMPONENTS[i];
+        let y = x as f32;
+        out[i] = if y.is_nan() {
+            0.0f32.clamp(lo, hi)
+        } else {
+            y.clamp(lo, hi)
+        };
+    };
+    for (i, x) in raw.iter().enumerate() {
+        put(i, *x);
+    }
+    if let Some(g) = ground {
+        put(24, g.tether_length_m);
+        put(25, g.tether_speed_m_s);
+        put(26, g.spring_compression_m);
+    }
+    finite
+}
+
+/// What [`crate::task::ReferencePolicyCore`] recovers from an observation: the on-board
+/// measurements (position from p^I minus its relative vector, yaw from its sine and cosine, body
+/// rates from the Euler rates by the kinematic relation) and the active zone.
+pub fn measurements_from_observation(
+    obs: &[f32],
+    targets_xyz_m: &[[f64; 3]; 2],
+) -> (OnboardMeasurements, Target) {
+    let o = |i: usize| f64::from(obs[i]);
+    let t1 = targets_xyz_m[0];
+    let position_xyz_m = [
+        t1[0] - o(IDX_TARGET_1),
+        t1[1] - o(IDX_TARGET_1 + 1),
+        t1[2] - o(IDX_TARGET_1 + 2),
+    ];
+    let (roll, pitch) = (o(6), o(7));
+    let yaw = o(8).atan2(o(9));
+    let rates = [o(10), o(11), o(12)];
+    let (sp, cp) = roll.sin_cos();
+    let (st, ct) = pitch.sin_cos();
+    let body_rates_rad_s = [
+        rates[0] - st * rates[2],
+        cp * rates[1] + sp * ct * rates[2],
+        -sp * rates[1] + cp * ct * rates[2],
+    ];
+    let meas = OnboardMeasurements {
+        position_xyz_m,
+        velocity_xyz_m_s: [o(3), o(4), o(5)],
+        roll_rad: roll,
+        pitch_rad: pitch,
+        yaw_rad: yaw,
+        euler_rates_rad_s: rates,
+        body_rates_rad_s,
+        specific_force_body_m_s2: [o(14), o(15), o(16)],
+        airspeed_m_s: o(13),
+    };
+    let zone = if obs[IDX_ZONE] < 0.0 {
+        Target::P2
+    } else {
+        Target::P1
+    };
+    (meas, zone)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TARGETS: [[f64; 3]; 2] = [[30.0, 55.0, 50.0], [-30.0, 40.0, 50.0]];
+
+    #[test]
+    fn names_and_bounds_match_the_dimension_and_are_ordered() {
+        for g in [false, true] {
+            let (n, lo, hi) = (
+                observation_names(g),
+                observation_low(g),
+                observation_high(g),
+            );
+            assert_eq!(n.len(), obs_dim(g));
+            assert_eq!(lo.len(), obs_dim(g));
+            assert!(
+                lo.iter()
+                    .zip(&hi)
+                    .all(|(l, h)| l.is_finite() && h.is_finite() && l < h)
+            );
+        }
+        let names: Vec<_> = observation_names(true).iter().map(|c| c.0).collect();
+        let mut dedup = names.clone();
+        dedup.sort_unstable();
+        dedup.dedup();
+        assert_eq!(dedup.len(), names.len(), "duplicate names");
+        assert_eq!(names[IDX_TARGET_1], "target_1_rel_x");
+        assert_eq!(names[IDX_ZONE], "active_zone");
+    }
+
+    #[test]
+    fn non_finite_and_huge_inputs_are_clipped_and_flagged() {
+        let meas = OnboardMeasurements {
+            position_xyz_m: [f64::NAN, 1e9, f64::NEG_INFINITY],
+            airspeed_m_s: f64::INFINITY,
+            ..Default::default()
+        };
+        let mut out = [0.0f32; MAX_OBS_DIM];
+        let finite = write_observation(&mut out, &meas, &TARGETS, Target::P2, None);
+        assert!(!finite);
+        let (lo, hi) = (observation_low(false), observation_high(false));
+        for i in 0..OBS_DIM_ONBOARD {
+            assert!(
+                out[i].is_finite() && out[i] >= lo[i] && out[i] <= hi[i],
+                "{i}"
+            );
+        }
+        assert_eq!(out[0], 0.0);
+        assert_eq!(out[1], 200.0);
+        assert_eq!(out[13], 60.0);
+        assert_eq!(out[IDX_ZONE], -1.0);
+    }
+
+    #[test]
+    fn measurements_round_trip_through_the_observation() {
+        let meas = OnboardMeasurements {
+            position_xyz_m: [12.5, -3.25, 40.0],
+            velocity_xyz_m_s: [10.0, 5.0, -1.0],
+            roll_rad: 0.4,
+            pitch_rad: 0.1,
+            yaw_rad: 2.5,
+            euler_rates_rad_s: [0.1, -0.2, 0.3],
+            body_rates_rad_s: [0.0; 3],
+            specific_force_body_m_s2: [1.0, 0.5, -9.0],
+            airspeed_m_s: 13.0,
+        };
+        let mut out = [0.0f32; MAX_OBS_DIM];
+        assert!(write_observation(
+            &mut out,
+            &meas,
+            &TARGETS,
+            Target::P1,
+            None
+        ));
+        let (back, zone) = measurements_from_observation(&out, &TARGETS);
+        assert_eq!(zone, Target::P1);
+        for i in 0..3 {
+            assert!((back.position_xyz_m[i] - meas.position_xyz_m[i]).abs() < 1e-5);
+            assert!((back.velocity_xyz_m_s[i] - meas.velocity_xyz_m_s[i]).abs() < 1e-6);
+        }
+        assert!((back.yaw_rad - 2.5).abs() < 1e-6);
+        assert!((back.roll_rad - 0.4).abs() < 1e-6);
+        // Body rates from the Euler rates (the inverse kinematic relation): p = phi' - sin(theta) psi'.
+        assert!((back.body_rates_rad_s[0] - (0.1 - 0.1f64.sin() * 0.3)).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,294 @@
+//! The keyword options of the Python environments and of `simulate()`, applied to the core's
+//! parameter structs: a JSON object whose keys are exactly the documented options.
+
+use serde::Deserialize;
+use serde_json::{Map, Value};
+
+use super::params::{ActionMode, TaskParams, WindSpec};
+use super::reward::RewardParams;
+use crate::error::ParamError;
+use crate::mission::MissionParams;
+use crate::sensors::SensorParams;
+use crate::sim::PlantKind;
+use crate::wind::{PRESET_NAMES, WindParams};
+
+/// The keyword options of the environments.
+pub const TASK_OPTION_KEYS: [&str; 9] = [
+    "action_mode",
+    "plant",
+    "wind",
+    "decision_period_s",
+    "observe_ground_station",
+    "episode_duration_s",
+    "sensors",
+    "params",
+    "reward",
+];
+
+/// The keyword options of `simulate()`.
+pub const MISSION_OPTION_KEYS: [&str; 5] = ["duration_s", "wind", "plant", "sensors", "params"];
+
+fn parse_object(options_json: &str) -> Result<Map<String, Value>, ParamError> {
+    let v: Value = serde_json::from_str(options_json).map_err(|e| {
+        ParamError::new(
+            "options",
+            format!("{options_json:?} ({e})"),
+            "a JSON object",
+        )
+    })?;
+    match v {
+        Value::Null => Ok(Map::new()),
+        Value::Object(m) => Ok(m),
+        other => Err(ParamError::new("options", other, "a JSON object")),
+    }
+}
+
+fn unknown(key: &str, allowed: &[&str]) -> ParamError {
+    ParamError::new(
+        format!("options.{key}"),
+        "(unknown option)",
+        format!("one of {allowed:?}"),
+    )
+}
+
+fn as_str<'a>(key: &str, v: &'a Value, allowed: &str) -> Result<&'a str, ParamError> {
+    v.as_str()
+        .ok_or_else(|| ParamError::new(format!("options.{key}"), v, allowed))
+}
+
+fn as_f64(key: &str, v: &Value, unit: &str) -> Result<f64, ParamError> {
+    v.as_f64()
+        .ok_or_else(|| ParamError::new(format!("options.{key}"), v, format!("a number ({unit})")))
+}
+
+/// Deep merge: objects merge key by key, anything else replaces. Unknown keys survive the merge
+/// and are then rejected by the struct's `deny_unknown_fields`.
+fn merge(base: &mut Value, over: &Value) {
+    match (base, over) {
+        (Value::Object(b), Value::Object(o)) => {
+            for (k, v) in o {
+                match b.get_mut(k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k.clone(), v.clone());
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v.clone(),
+    }
+}
+
+/// `base` with the object `over` merged into it, through its serde form.
+fn deep_override<T>(field: &str, base: &T, over: &Value, what: &str) -> Result<T, ParamError>
+where
+    T: serde::Serialize + for<'de> Deserialize<'de>,
+{
+    if !over.is_object() {
+        return Err(ParamError::new(
+            field,
+            over,
+            format!("an object of {what} fields"),
+        ));
+    }
+    let mut v = serde_json::to_value(base)
+        .map_err(|e| ParamError::new(field, e, format!("serialisable {what}")))?;
+    merge(&mut v, over);
+    T::deserialize(v).map_err(|e| ParamError::new(field, e, format!("fields of {what}")))
+}
+
+fn sensors_option(key: &str, v: &Value) -> Result<SensorParams, ParamError> {
+    match v {
+        Value::String(s) if s == "ideal" => Ok(SensorParams::default()),
+        Value::String(s) if s == "prototype" => Ok(SensorParams::prototype()),
+        Value::Object(_) => deep_override(
+            &format!("options.{key}"),
+            &SensorParams::default(),
+            v,
+            "SensorParams",
+        ),
+        other => Err(ParamError::new(
+            format!("options.{key}"),
+            other,
+            "\"ideal\", \"prototype\" or an object of SensorParams fields",
+        )),
+    }
+}
+
+fn plant_option(v: &Value) -> Result<PlantKind, ParamError> {
+    let allowed = format!("one of {:?}", PlantKind::NAMES);
+    PlantKind::from_name(as_str("plant", v, &allowed)?).map_err(|mut e| {
+        e.field = "options.plant".into();
+        e
+    })
+}
+
+/// The parameters of a registered task id with the keyword options of `options_json` applied,
+/// validated. An unknown key fails as `options.<key>`, listing the allowed keys.
+pub fn task_config(task_id: &str, options_json: &str) -> Result<TaskParams, ParamError> {
+    let mut p = TaskParams::for_id(task_id)?;
+    let opts = parse_object(options_json)?;
+    // Nested overrides first, so that a flat option always wins.
+    if let Some(v) = opts.get("params") {
+        p.mission = deep_override("options.params", &p.mission, v, "MissionParams")?;
+    }
+    if let Some(v) = opts.get("reward") {
+        p.reward = deep_override::<RewardParams>("options.reward", &p.reward, v, "RewardParams")?;
+    }
+    for (key, v) in &opts {
+        match key.as_str() {
+            "params" | "reward" => {}
+            "action_mode" => {
+                let allowed = format!("one of {:?}", ActionMode::NAMES);
+                p.action_mode = match as_str(key, v, &allowed)? {
+                    "guidance" => ActionMode::Guidance,
+                    "surfaces" => ActionMode::Surfaces,
+                    _ => return Err(ParamError::new("options.action_mode", v, allowed)),
+                };
+            }
+            "plant" => p.plant = plant_option(v)?,
+            "wind" => {
+                p.wind = WindSpec::deserialize(v).map_err(|e| {
+                    ParamError::new(
+                        "options.wind",
+                        format!("{v} ({e})"),
+                        format!(
+                            "\"random\", one of {PRESET_NAMES:?}, or an object of WindParams fields"
+                        ),
+                    )
+                })?;
+            }
+            "decision_period_s" => p.decision_period_s = as_f64(key, v, "s")?,
+            "observe_ground_station" => {
+                p.observe_ground_station = v.as_bool().ok_or_else(|| {
+                    ParamError::new("options.observe_ground_station", v, "a bool")
+                })?;
+            }
+            "episode_duration_s" => p.episode_duration_s = as_f64(key, v, "s")?,
+            "sensors" => p.sensors = sensors_option(key, v)?,
+            other => return Err(unknown(other, &TASK_OPTION_KEYS)),
+        }
+    }
+    let p = p.normalized();
+    p.validate()?;
+    Ok(p)
+}
+
+/// The paper's mission (`MissionParams::default()`) with the options of `simulate()` applied
+/// (`duration_s`, `wind` as a preset name or an object, `plant`, `sensors`, `params` as a deep
+/// override), validated.
+pub fn mission_config(options_json: &str) -> Result<MissionParams, ParamError> {
+    let mut p = MissionParams::default();
+    let opts = parse_object(options_json)?;
+    if let Some(v) = opts.get("params") {
+        p = deep_override("options.params", &p, v, "MissionParams")?;
+    }
+    for (key, v) in &opts {
+        match key.as_str() {
+            "params" => {}
+            "duration_s" => p.duration_s = as_f64(key, v, "s")?,
+            "plant" => p.sim.plant = plant_option(v)?,
+            "sensors" => p.sim.sensors = sensors_option(key, v)?,
+            "wind" => {
+                let allowed = format!("one of {PRESET_NAMES:?} or an object of WindParams fields");
+                p.sim.wind = match v {
+                    Value::String(name) => WindParams::preset(name, p.sim.takeoff_course_rad)
+                        .map_err(|e| ParamError::new("options.wind", e.value, allowed))?,
+                    Value::Object(_) => {
+                        deep_override("options.wind", &WindParams::default(), v, "WindParams")?
+                    }
+                    other => return Err(ParamError::new("options.wind", other, allowed)),
+                };
+            }
+            other => return Err(unknown(other, &MISSION_OPTION_KEYS)),
+        }
+    }
+    p.validate()?;
+    Ok(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::task::params::{FIGURE_EIGHT_ID, TAKEOFF_FIGURE_EIGHT_ID, TaskKind};
+
+    #[test]
+    fn options_apply_and_validate() {
+        let p = task_config(
+            TAKEOFF_FIGURE_EIGHT_ID,
+            r#"{"action_mode": "surfaces", "plant": "simplified", "wind": "side",
+                "decision_period_s": 0.04, "observe_ground_station": true,
+                "episode_duration_s": 30, "sensors": "prototype",
+                "params": {"sim": {"aircraft": {"aero": {"cm0": 0.05}}}},
+                "reward": {"zone_bonus": 5}}"#,
+        )
+        .unwrap();
+        assert_eq!(p.kind, TaskKind::TakeoffFigureEight);
+        assert_eq!(p.action_mode, ActionMode::Surfaces);
+        assert_eq!(p.mission.sim.plant, PlantKind::Simplified);
+        assert_eq!(p.wind, WindSpec::Preset("side".into()));
+        assert_eq!(p.decision_period_s, 0.04);
+        assert!(p.observe_ground_station);
+        assert_eq!(p.episode_duration_s, 30.0);
+        assert_eq!(p.mission.sim.sensors, SensorParams::prototype());
+        assert_eq!(p.mission.sim.aircraft.aero.cm0, 0.05);
+        assert_eq!(p.reward.zone_bonus, 5.0);
+        assert_eq!(
+            p.reward.progress_per_m,
+            RewardParams::default().progress_per_m
+        );
+        // Empty and null options give the id's defaults.
+        assert_eq!(
+            task_config(FIGURE_EIGHT_ID, "{}").unwrap(),
+            TaskParams::for_id(FIGURE_EIGHT_ID).unwrap().normalized()
+        );
+        assert!(task_config(FIGURE_EIGHT_ID, "null").is_ok());
+    }
+
+    #[test]
+    fn unknown_option_is_named_with_the_allowed_keys() {
+        let e = task_config(FIGURE_EIGHT_ID, r#"{"wind_speed": 3}"#).unwrap_err();
+        assert_eq!(e.field, "options.wind_speed");
+        assert!(e.to_string().contains("decision_period_s"), "{e}");
+        let e = mission_config(r#"{"episode_duration_s": 3}"#).unwrap_err();
+        assert_eq!(e.field, "options.episode_duration_s");
+    }
+
+    #[test]
+    fn bad_values_are_named() {
+        for (opts, field) in [
+            (r#"{"wind": "storm"}"#, "options.wind"),
+            (r#"{"plant": "rocket"}"#, "options.plant"),
+            (r#"{"action_mode": "thrust"}"#, "options.action_mode"),
+            (r#"{"decision_period_s": 0.05}"#, "decision_period_s"),
+            (
+                r#"{"decision_period_s": "fast"}"#,
+                "options.decision_period_s",
+            ),
+            (r#"{"sensors": "perfect"}"#, "options.sensors"),
+            (r#"{"params": {"sim": {"dt": 0.001}}}"#, "options.params"),
+            (r#"{"reward": {"bonus": 1}}"#, "options.reward"),
+            ("[1, 2]", "options"),
+        ] {
+            let e = task_config(FIGURE_EIGHT_ID, opts).unwrap_err();
+            assert_eq!(e.field, field, "{opts}: {e}");
+        }
+        assert!(task_config("tetherfly/Other-v0", "{}").is_err());
+    }
+
+    #[test]
+    fn mission_options_apply() {
+        let p = mission_config(r#"{"duration_s": 30, "wind": "front", "plant": "simplified"}"#)
+            .unwrap();
+        assert_eq!(p.duration_s, 30.0);
+        assert_eq!(p.sim.wind, WindParams::front(0.0));
+        assert_eq!(p.sim.plant, PlantKind::Simplified);
+        let p = mission_config(r#"{"wind": {"mean_speed_m_s": 2}}"#).unwrap();
+        assert_eq!(p.sim.wind.mean_speed_m_s, 2.0);
+        assert_eq!(mission_config("{}").unwrap(), MissionParams::default());
+        assert_eq!(
+            mission_config(r#"{"wind": "random"}"#).unwrap_err().field,
+            "options.wind"
+        );
+    }
+}

@@ -1,0 +1,218 @@
+//! The paper's controller as a policy on the task's observation: [`ReferencePolicyCore`].
+//!
+//! It reads nothing but the observation: it rebuilds the on-board measurements from it
+//! ([`measurements_from_observation`]: position = p^I minus its relative vector, yaw from its
+//! sine and cosine, body rates from the Euler rates), runs the paper's high level (eqs. 17-31)
+//! from the per-environment memory [`HighLevelState`], and
+//! - in guidance mode normalises the references into [-1, 1] with the task's ranges
+//!   (saturating: a reference outside the range is clipped to it);
+//! - in surfaces mode runs the low level (eqs. 10-15) too and normalises its inputs.
+//!
+//! The low level is memoryless with the default `reference_rate = disturbance`; with
+//! `backward_difference` the policy's low level has no previous reference (rate term zero),
+//! because the policy's state is only the high level's memory.
+
+use super::observation::measurements_from_observation;
+use super::params::{ActionMode, TaskKind, TaskParams};
+use super::{TaskError, range_to_normalized};
+use crate::controller::{
+    CONTROL_PERIOD_S, HighLevelController, HighLevelState, LowLevelController, Phase, Target,
+    TurnSense,
+};
+
+/// Size of the encoded state of one environment: (phase code, active target code, latch code).
+pub const POLICY_STATE_DIM: usize = 3;
+
+/// The reference policy for one task configuration.
+#[derive(Debug, Clone)]
+pub struct ReferencePolicyCore {
+    kind: TaskKind,
+    mode: ActionMode,
+    params: TaskParams,
+    high: HighLevelController,
+    low: LowLevelController,
+    targets_xyz_m: [[f64; 3]; 2],
+    dim: usize,
+}
+
+impl ReferencePolicyCore {
+    pub fn new(params: &TaskParams) -> Result<Self, TaskError> {
+        let params = params.clone().normalized();
+        params.validate()?;
+        let c = &params.mission.controller;
+        Ok(Self {
+            kind: params.kind,
+            mode: params.action_mode,
+            high: HighLevelController::new(&c.high)?,
+            low: LowLevelController::new(&c.low)?,
+            targets_xyz_m: [c.high.target_1_xyz_m, c.high.target_2_xyz_m],
+            dim: super::observation::obs_dim(params.observe_ground_station),
+            params,
+        })
+    }
+
+    pub fn obs_dim(&self) -> usize {
+        self.dim
+    }
+
+    /// The memory at an episode's first observation: waiting on the slide for the take-off
+    /// task; for FigureEight, the transition toward the observed active zone (where the
+    /// reference controller was when it handed over).
+    pub fn initial_state(&self, obs: &[f32]) -> HighLevelState {
+        match self.kind {
+            TaskKind::TakeoffFigureEight => HighLevelState::default(),
+            TaskKind::FigureEight => {
+                let (_, zone) = measurements_from_observation(obs, &self.targets_xyz_m);
+                HighLevelState {
+                    phase: Phase::Transition,
+                    active_target: Some(zone),
+                    turn_latch: None,
+                }
+            }
+        }
+    }
+
+    /// The action for one observation; updates `state`.
+    pub fn act(&self, obs: &[f32], state: &mut HighLevelState) -> [f32; 3] {
+        let (meas, _) = measurements_from_observation(obs, &self.targets_xyz_m);
+        // A copy of the configured controller per call: the policy itself holds no episode
+        // state, so one instance serves any number of environments (and threads).
+        let mut high = self.high.clone();
+        high.set_state(*state);
+        let out = high.update(&meas);
+        *state = high.state();
+        match self.mode {
+            ActionMode::Guidance => {
+                let g = &self.params.guidance;
+                [
+                    range_to_normalized(out.refs.roll_rad, g.roll_ref_rad),
+                    range_to_normalized(out.refs.pitch_rad, g.pitch_ref_rad),
+                    range_to_normalized(out.refs.airspeed_m_s, g.airspeed_ref_m_s),
+                ]
+            }
+            ActionMode::Surfaces => {
+                let u = if out.passive {
+                    crate::controller::ControlInputs::default()
+                } else {
+                    self.low.clone().update(&out.refs, &meas, CONTROL_PERIOD_S)
+                };
+                let s = &self.params.surfaces;
+                [
+                    range_to_normalized(u.aileron_rad, s.aileron_rad),
+                    range_to_normalized(u.elevator_rad, s.elevator_rad),
+                    range_to_normalized(u.thrust_n, s.thrust_n),
+                ]
+            }
+        }
+    }
+
+    /// Actions for `n = obs.len() / obs_dim` observations (row-major). `states[i]` is env i's
+    /// memory; it is reset to [`ReferencePolicyCore::initial_state`] where `episode_start[i]`.
+    pub fn predict(
+        &self,
+        obs: &[f32],
+        states: &mut [HighLevelState],
+        episode_start: Option<&[bool]>,
+        actions: &mut [f32],
+    ) -> Result<(), TaskError> {
+        let n = states.len();
+        let check = |what: &'static str, expected: usize, got: usize| {
+            if expected == got {
+                Ok(())
+            } else {
+                Err(TaskError::Shape {
+                    what,
+                    expected,
+                    got,
+                })
+            }
+        };
+        check("observations", n * self.dim, obs.len())?;
+        check("actions", n * 3, actions.len())?;
+        if let Some(starts) = episode_start {
+            check("episode_start", n, starts.len())?;
+        }
+        for (i, state) in states.iter_mut().enumerate() {
+            let o = &obs[i * self.dim..(i + 1) * self.dim];
+            if episode_start.is_some_and(|s| s[i]) {
+                *state = self.initial_state(o);
+            }
+            let a = self.act(o, state);
+            actions[i * 3..i * 3 + 3].copy_from_slice(&a);
+        }
+        Ok(())
+    }
+}
+
+/// (phase code, active target: -1 none / 0 p^I / 1 p^II, latch: 0 none / 1 right / -1 left).
+pub fn encode_state(s: &HighLevelState) -> [f64; POLICY_STATE_DIM] {
+    [
+        f64::from(s.phase.code()),
+        s.active_target.map_or(-1.0, |t| t.index() as f64),
+        match s.turn_latch {
+            None => 0.0,
+            Some(TurnSense::Right) => 1.0,
+            Some(TurnSense::Left) => -1.0,
+        },
+    ]
+}
+
+/// The inverse of [`encode_state`]; any other code is an error naming the component.
+pub fn decode_state(code: &[f64; POLICY_STATE_DIM]) -> Result<HighLevelState, TaskError> {
+    let bad = |index: usize, allowed: &'static str| TaskError::InvalidPolicyState {
+        index,
+        value: code[index],
+        allowed,
+    };
+    // Exact small integers: compare as integers after checking integrality.
+    let int = |i: usize| {
+        let c = code[i];
+        (c.fract() == 0.0 && c.abs() <= 8.0).then_some(c as i8)
+    };
+    let phase = match int(0) {
+        Some(c @ 0..=3) => Phase::from_code(c as u8).ok_or(bad(0, "a phase code 0, 1, 2 or 3"))?,
+        _ => return Err(bad(0, "a phase code 0, 1, 2 or 3")),
+    };
+    let active_target = match int(1) {
+        Some(-1) => None,
+        Some(0) => Some(Target::P1),
+        Some(1) => Some(Target::P2),
+        _ => return Err(bad(1, "-1 (none), 0 (p^I) or 1 (p^II)")),
+    };
+    let turn_latch = match int(2) {
+        Some(0) => None,
+        Some(1) => Some(TurnSense::Right),
+        Some(-1) => Some(TurnSense::Left),
+        _ => return Err(bad(2, "0 (none), 1 (right) or -1 (left)")),
+    };
+    Ok(HighLevelState {
+        phase,
+        active_target,
+        turn_latch,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn state_codes_round_trip_and_reject_garbage() {
+        for phase in Phase::ALL {
+            for active_target in [None, Some(Target::P1), Some(Target::P2)] {
+                for turn_latch in [None, Some(TurnSense::Right), Some(TurnSense::Left)] {
+                    let s = HighLevelState {
+                        phase,
+                        active_target,
+                        turn_latch,
+                    };
+                    assert_eq!(decode_state(&encode_state(&s)).unwrap(), s);
+                }
+            }
+        }
+        assert!(decode_state(&[4.0, -1.0, 0.0]).is_err());
+        assert!(decode_state(&[1.5, -1.0, 0.0]).is_err());
+        assert!(decode_state(&[1.0, f64::NAN, 0.0]).is_err());
+        assert!(decode_state(&[1.0, 0.0, 2.0]).is_err());
+    }
+}

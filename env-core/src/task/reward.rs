@@ -1,0 +1,242 @@
+//! The reward: named terms that sum to it. Formulas and weights in `docs/tasks.md`.
+//!
+//! Per decision step of length T (s), with the 50 Hz control ticks k of the step (dt = 0.02 s):
+//!
+//! ```text
+//! progress      = w_p  * sum_k (d_{k-1} - d_k)        d: horizontal distance to the active target (m)
+//! zone_bonus    = w_z  * (number of zone switches, eq. 29)
+//! altitude      = -w_a * sum_k |Z_k - Z_ref| dt       Z_ref: the active target's Z (m)
+//! tension       = -w_t * sum_k tension_k dt           tension at the ground station (N)
+//! tether_length = -w_l * sum_k max(0, L_k - D) dt     L: free tether length, D: |targets' centre| (m)
+//! bank          = -w_b * sum_k max(0, |phi_k| - phi_0) dt
+//! termination   = -w_end on the step that terminates (not on truncation)
+//! ```
+//!
+//! The rate terms are integrated over time, so that the return does not depend on the decision
+//! period; the progress term is a length, so flying a leg earns the same whatever the speed.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ParamError, check_range};
+
+/// Reward weights; every term is documented in `docs/tasks.md`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RewardParams {
+    /// Weight of the progress toward the active target (1/m): reward per metre of horizontal
+    /// distance gained. (default: 0.1)
+    pub progress_per_m: f64,
+    /// Bonus each time the aircraft reaches the active turn zone (the eq. 29 switch).
+    /// (default: 2.0)
+    pub zone_bonus: f64,
+    /// Altitude-error penalty (1/(m s)): per metre of |Z - Z_ref| per second. (default: 0.02)
+    pub altitude_per_m_s: f64,
+    /// Tether-tension penalty (1/(N s)): per newton at the ground station per second.
+    /// (default: 0.01)
+    pub tension_per_n_s: f64,
+    /// Tether-length penalty (1/(m s)): per metre of free line beyond the distance from the
+    /// station to the targets' centre, per second. (default: 0.01)
+    pub tether_length_per_m_s: f64,
+    /// Bank penalty (1/(rad s)): per radian of |roll| beyond `bank_threshold_rad`, per second.
+    /// (default: 0.5)
+    pub bank_per_rad_s: f64,
+    /// Bank angle below which no bank penalty applies (rad). (default: 45 deg = 0.7854 rad)
+    pub bank_threshold_rad: f64,
+    /// Penalty on the terminating step (crash, stall, tether limit, envelope, numerical).
+    /// (default: 50)
+    pub termination_penalty: f64,
+}
+
+impl Default for RewardParams {
+    fn default() -> Self {
+        Self {
+            progress_per_m: 0.1,
+            zone_bonus: 2.0,
+            altitude_per_m_s: 0.02,
+            tension_per_n_s: 0.01,
+            tether_length_per_m_s: 0.01,
+            bank_per_rad_s: 0.5,
+            bank_threshold_rad: 45f64.to_radians(),
+            termination_penalty: 50.0,
+        }
+    }
+}
+
+impl RewardParams {
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for (name, v) in [
+            ("progress_per_m", self.progress_per_m),
+            ("zone_bonus", self.zone_bonus),
+            ("altitude_per_m_s", self.altitude_per_m_s),
+            ("tension_per_n_s", self.tension_per_n_s),
+            ("tether_length_per_m_s", self.tether_length_per_m_s),
+            ("bank_per_rad_s", self.bank_per_rad_s),
+            ("termination_penalty", self.termination_penalty),
+        ] {
+            check_range(&format!("reward.{name}"), v, 0.0, 1.0e6, "")?;
+        }
+        check_range(
+            "reward.bank_threshold_rad",
+            self.bank_threshold_rad,
+            0.0,
+            std::f64::consts::PI,
+            "rad",
+        )
+    }
+}
+
+/// Names of the reward terms, in the order in which they are summed.
+pub const REWARD_TERM_NAMES: [&str; 7] = [
+    "progress",
+    "zone_bonus",
+    "altitude",
+    "tension",
+    "tether_length",
+    "bank",
+    "termination",
+];
+
+/// The terms of one step's reward (signed: penalties are negative).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct RewardTerms {
+    pub progress: f64,
+    pub zone_bonus: f64,
+    pub altitude: f64,
+    pub tension: f64,
+    pub tether_length: f64,
+    pub bank: f64,
+    pub termination: f64,
+}
+
+impl RewardTerms {
+    /// The terms in [`REWARD_TERM_NAMES`] order.
+    pub fn as_array(&self) -> [f64; 7] {
+        [
+            self.progress,
+            self.zone_bonus,
+            self.altitude,
+            self.tension,
+            self.tether_length,
+            self.bank,
+            self.termination,
+        ]
+    }
+
+    /// (name, value) pairs in summation order.
+    pub fn named(&self) -> [(&'static str, f64); 7] {
+        let v = self.as_array();
+        std::array::from_fn(|i| (REWARD_TERM_NAMES[i], v[i]))
+    }
+
+    /// The reward: the terms summed left to right in f64 (summing the `named()` values in
+    /// order reproduces it bit for bit).
+    pub fn total(&self) -> f64 {
+        self.as_array().iter().fold(0.0, |acc, t| acc + t)
+    }
+
+    /// Replaces every non-finite term by 0: a numerical failure must not leak NaN into the
+    /// reward (the termination term still carries the penalty).
+    pub(crate) fn sanitize(&mut self) {
+        for t in [
+            &mut self.progress,
+            &mut self.zone_bonus,
+            &mut self.altitude,
+            &mut self.tension,
+            &mut self.tether_length,
+            &mut self.bank,
+            &mut self.termination,
+        ] {
+            if !t.is_finite() {
+                *t = 0.0;
+            }
+        }
+    }
+}
+
+/// The per-tick accumulation of the rate terms (before weights).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct RewardAccumulator {
+    /// Sum of distance reductions toward the active target (m).
+    pub progress_m: f64,
+    /// Zone switches.
+    pub switches: u32,
+    /// Integral of |Z - Z_ref| (m s).
+    pub altitude_error_m_s: f64,
+    /// Integral of the ground-station tension (N s).
+    pub tension_n_s: f64,
+    /// Integral of the excess free line (m s).
+    pub excess_line_m_s: f64,
+    /// Integral of the bank excess (rad s).
+    pub bank_excess_rad_s: f64,
+}
+
+impl RewardAccumulator {
+    /// The weighted terms; `terminated` adds the termination penalty.
+    pub fn terms(&self, w: &RewardParams, terminated: bool) -> RewardTerms {
+        let mut t = RewardTerms {
+            progress: w.progress_per_m * self.progress_m,
+            zone_bonus: w.zone_bonus * f64::from(self.switches),
+            altitude: -w.altitude_per_m_s * self.altitude_error_m_s,
+            tension: -w.tension_per_n_s * self.tension_n_s,
+            tether_length: -w.tether_length_per_m_s * self.excess_line_m_s,
+            bank: -w.bank_per_rad_s * self.bank_excess_rad_s,
+            termination: if terminated {
+                -w.termination_penalty
+            } else {
+                0.0
+            },
+        };
+        t.sanitize();
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn terms_are_weighted_and_sum_to_the_total() {
+        let acc = RewardAccumulator {
+            progress_m: 3.0,
+            switches: 1,
+            altitude_error_m_s: 2.0,
+            tension_n_s: 10.0,
+            excess_line_m_s: 4.0,
+            bank_excess_rad_s: 0.1,
+        };
+        let w = RewardParams::default();
+        let t = acc.terms(&w, true);
+        assert!((t.progress - 0.3).abs() < 1e-15);
+        assert_eq!(t.zone_bonus, 2.0);
+        assert!((t.altitude + 0.04).abs() < 1e-15);
+        assert!((t.tension + 0.1).abs() < 1e-15);
+        assert!((t.tether_length + 0.04).abs() < 1e-15);
+        assert!((t.bank + 0.05).abs() < 1e-15);
+        assert_eq!(t.termination, -50.0);
+        let by_name = t.named().iter().fold(0.0, |a, (_, v)| a + v);
+        assert_eq!(by_name.to_bits(), t.total().to_bits());
+        assert_eq!(acc.terms(&w, false).termination, 0.0);
+    }
+
+    #[test]
+    fn non_finite_terms_become_zero() {
+        let acc = RewardAccumulator {
+            progress_m: f64::NAN,
+            tension_n_s: f64::INFINITY,
+            ..Default::default()
+        };
+        let t = acc.terms(&RewardParams::default(), true);
+        assert!(t.total().is_finite());
+        assert_eq!(t.total(), -50.0);
+    }
+
+    #[test]
+    fn negative_weight_is_rejected_by_name() {
+        let w = RewardParams {
+            tension_per_n_s: -1.0,
+            ..Default::default()
+        };
+        assert_eq!(w.validate().unwrap_err().field, "reward.tension_per_n_s");
+    }
+}
