@@ -151,10 +151,26 @@ fn extract_f32_vector(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<
         };
     if shape != [n] {
         return Err(PyValueError::new_err(format!(
-            "expected {what} of shape ({n},), got {shape:?}"
+            "expected {what} of shape ({n},), got {}",
+            py_shape(&shape)
         )));
     }
     Ok(data)
+}
+
+/// A shape as Python prints it: `(3,)`, `(2, 3)`.
+fn py_shape(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
 }
 
 fn names_list(names: &[(&str, &str)]) -> Vec<(String, String)> {
@@ -379,7 +395,8 @@ impl ReferencePolicy {
         let shape = obs.shape().to_vec();
         if shape.len() != 2 || shape[1] != dim {
             return Err(PyValueError::new_err(format!(
-                "expected obs of shape (N, {dim}), got {shape:?}"
+                "expected obs of shape (N, {dim}), got {}",
+                py_shape(&shape)
             )));
         }
         let n = shape[0];
@@ -389,8 +406,8 @@ impl ReferencePolicy {
             Some(s) => {
                 if s.shape() != [n, POLICY_STATE_DIM] {
                     return Err(PyValueError::new_err(format!(
-                        "expected state of shape ({n}, {POLICY_STATE_DIM}), got {:?}",
-                        s.shape()
+                        "expected state of shape ({n}, {POLICY_STATE_DIM}), got {}",
+                        py_shape(s.shape())
                     )));
                 }
                 let flat: Vec<f64> = s.as_array().iter().copied().collect();
@@ -405,8 +422,8 @@ impl ReferencePolicy {
         if let Some(e) = &episode_start {
             if e.shape() != [n] {
                 return Err(PyValueError::new_err(format!(
-                    "expected episode_start of shape ({n},), got {:?}",
-                    e.shape()
+                    "expected episode_start of shape ({n},), got {}",
+                    py_shape(e.shape())
                 )));
             }
             for (s, x) in starts.iter_mut().zip(e.as_array().iter()) {
