@@ -120,7 +120,8 @@ def test_render_returns_uint8_frames(make_env, env_id: str) -> None:
     env = make_env(env_id, render_mode="rgb_array", plant="simplified")
     env.reset(seed=0)
     for a in _actions(0, 20):
-        env.step(a)
+        if any(env.step(a)[2:4]):
+            break
     frame = env.render()
     assert isinstance(frame, np.ndarray)
     assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3

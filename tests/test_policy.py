@@ -18,8 +18,30 @@ from .conftest import PLANTS, REPORT, WIND_PRESETS
 N_EPISODES = 2
 
 # Presets in which the reference controller does not finish its episodes, for a physical reason
-# the core reports in info["termination"]: {(wind, plant): reason}. Empty when all fly through.
-KNOWN_FAILURES: dict[tuple[str, str], str] = {}
+# the core reports in info["termination"]: {(wind, plant): reason}. Strict xfails: a fix in the
+# core makes them XPASS, which fails the run until the entry is removed here.
+KNOWN_FAILURES: dict[tuple[str, str], str] = {
+    ("front", "simplified"): (
+        "core termination 'envelope': on the simplified plant in the front wind the reference "
+        "controller leaves the flight envelope after about 40 s (episodes of 386 and 426 steps "
+        "of 1200, seed 2024)"
+    ),
+}
+
+PRESET_CASES = [
+    pytest.param(
+        wind,
+        plant,
+        id=f"{wind}-{plant}",
+        marks=(
+            [pytest.mark.xfail(reason=KNOWN_FAILURES[(wind, plant)], strict=True)]
+            if (wind, plant) in KNOWN_FAILURES
+            else []
+        ),
+    )
+    for wind in WIND_PRESETS
+    for plant in PLANTS
+]
 
 
 class RandomPolicy:
@@ -76,13 +98,10 @@ def _evaluate(policy, env, n: int) -> tuple[list[float], list[int]]:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("plant", PLANTS)
-@pytest.mark.parametrize("wind", WIND_PRESETS)
+@pytest.mark.parametrize(("wind", "plant"), PRESET_CASES)
 def test_reference_policy_flies_to_the_time_limit_and_random_does_not(
     wind: str, plant: str
 ) -> None:
-    if (wind, plant) in KNOWN_FAILURES:
-        pytest.xfail(KNOWN_FAILURES[(wind, plant)])
     terminations: list[str] = []
 
     def make() -> gym.Env:

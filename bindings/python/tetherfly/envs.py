@@ -128,7 +128,10 @@ class TetherflyEnv(gym.Env[np.ndarray, np.ndarray]):
 
         decision_period = float(self.config.get("decision_period_s", 0.1))
         fps = 1.0 / decision_period
-        self.metadata = {**type(self).metadata, "render_fps": round(fps) if fps >= 1 else fps}
+        self.metadata = {  # type: ignore[misc]  # per instance: render_fps follows the period
+            **type(self).metadata,
+            "render_fps": round(fps) if fps >= 1 else fps,
+        }
 
         self._path_xyz_m: collections.deque[np.ndarray] = collections.deque(
             maxlen=RENDER_PATH_LENGTH
@@ -526,9 +529,10 @@ class _Renderer:
             [math.hypot(pulley[0], pulley[1]), math.hypot(p[0], p[1])], [pulley[2], p[2]]
         )
         a["side_tether"].set_linestyle(style)
+        # active_zone is the observation's code: +1 toward p^I, -1 toward p^II (0: none).
         zone = int(state["active_zone"])
-        if 0 <= zone < 2:
-            t = targets[zone]
+        if zone != 0:
+            t = targets[0 if zone > 0 else 1]
             a["top_active"].set_data([t[1]], [t[0]])
             a["side_active"].set_data([math.hypot(t[0], t[1])], [t[2]])
         else:
