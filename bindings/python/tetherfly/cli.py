@@ -136,8 +136,15 @@ def summary_lines(traj: Any, m: dict[str, Any], wall_s: float) -> list[str]:
         kind = "figure-of-eight" if crossings >= 0.5 else "oval"
         shape = f"{kind}: {crossings:.2f} crossings/cycle, {cycles} cycles"
     within = m.get("aileron_within_10deg_share")
-    impulses = (
-        f"{m.get('impulse_count', 0)} pulls, median {_fmt(m.get('impulse_peak_median_n'), 'N')}"
+    # The paper estimates the tether force from the spring compression (k x_s / 2, Sec. II-C),
+    # which cannot exceed 9.6 N; the simulated line tension is reported beside it.
+    spring = (
+        f"{m.get('spring_impulse_count', 0)} pulls, median "
+        f"{_fmt(m.get('spring_impulse_peak_median_n'), 'N')},"
+        f" {_fmt(m.get('spring_impulse_duration_median_s'), 's', 2)}"
+    )
+    line = (
+        f"median {_fmt(m.get('impulse_peak_median_n'), 'N')}"
         f" (max {_fmt(m.get('impulse_peak_max_n'), 'N')}),"
         f" {_fmt(m.get('impulse_duration_median_s'), 's', 2)}"
     )
@@ -162,7 +169,8 @@ def summary_lines(traj: Any, m: dict[str, Any], wall_s: float) -> list[str]:
             "about 0.5 m/s",
             _fmt(m.get("airspeed_error_free_median_m_s"), "m/s", 2),
         ),
-        ("tether force impulses", "3-8 N, 0.3-0.7 s", impulses),
+        ("tether impulses (spring x k/2)", "3-8 N, 0.3-0.7 s", spring),
+        ("line tension impulses (true)", "not measured", line),
         ("pattern", "a figure-of-eight", shape),
     ]
     window = m.get("window_start_s")
