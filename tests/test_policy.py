@@ -22,9 +22,10 @@ N_EPISODES = 2
 # core makes them XPASS, which fails the run until the entry is removed here.
 KNOWN_FAILURES: dict[tuple[str, str], str] = {
     ("front", "simplified"): (
-        "core termination 'envelope': on the simplified plant in the front wind the reference "
-        "controller leaves the flight envelope after about 40 s (episodes of 386 and 426 steps "
-        "of 1200, seed 2024)"
+        "core termination 'envelope' (airspeed below 5 m/s): the paper's control-design model "
+        "has no lift, so a tether pull acts on its airspeed alone (eq. 8 with the pull as its "
+        "disturbance); in the 6.3 m/s front wind a snap at the tensioner's end stop takes it to "
+        "4 m/s after about 40 s (episodes of 386 and 426 steps of 1200, seed 2024)"
     ),
 }
 
