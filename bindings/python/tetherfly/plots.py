@@ -53,6 +53,15 @@ def _events_lines(ax: Axes, traj: Trajectory) -> None:
             ax.axvline(float(t), color="0.6", lw=0.7, ls=":")
 
 
+def _finish(axes: np.ndarray, traj: Trajectory, legend_loc: str) -> None:
+    """The time-series panels' common dress: event lines, grid, legend, and the run's title."""
+    for ax in axes:
+        _events_lines(ax, traj)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc=legend_loc, fontsize=8)
+    axes[0].set_title(_title(traj), fontsize=9)
+
+
 def _title(traj: Trajectory) -> str:
     wind = traj.config.get("sim", {}).get("wind", {})
     plant = traj.config.get("sim", {}).get("plant", "")
@@ -101,11 +110,7 @@ def plot_turning(traj: Trajectory) -> Figure:
     axes[2].plot(t, deg(traj.aileron_rad), color="tab:blue", lw=1.0, label=r"$u_\varphi$")
     axes[2].set_ylabel("aileron (deg)")
     axes[2].set_xlabel("time (s)")
-    for ax in axes:
-        _events_lines(ax, traj)
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
-    axes[0].set_title(_title(traj), fontsize=9)
+    _finish(axes, traj, "upper right")
     return fig
 
 
@@ -135,11 +140,7 @@ def plot_altitude(traj: Trajectory) -> Figure:
     )
     axes[2].plot(t, traj.slack_length_m, color="tab:red", lw=1.0, ls="-.", label="slack length (m)")
     axes[2].set_xlabel("time (s)")
-    for ax in axes:
-        _events_lines(ax, traj)
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper left", fontsize=8)
-    axes[0].set_title(_title(traj), fontsize=9)
+    _finish(axes, traj, "upper left")
     return fig
 
 
@@ -154,11 +155,7 @@ def plot_airspeed(traj: Trajectory) -> Figure:
     axes[1].plot(t, traj.thrust_n, color="tab:blue", lw=1.0, label=r"thrust $u_m$")
     axes[1].set_ylabel("thrust (N)")
     axes[1].set_xlabel("time (s)")
-    for ax in axes:
-        _events_lines(ax, traj)
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
-    axes[0].set_title(_title(traj), fontsize=9)
+    _finish(axes, traj, "upper right")
     return fig
 
 
