@@ -12,6 +12,7 @@
 //! the altitude. See [`frames`] and `docs/model.md`.
 
 pub mod aircraft;
+pub mod batch;
 pub mod controller;
 pub mod error;
 pub mod frames;
