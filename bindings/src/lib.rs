@@ -6,6 +6,8 @@
 //! options) lives in `tetherfly_core::task`. Core errors are mapped per variant
 //! ([`task_err`]); a Rust panic never crosses the boundary ([`guard`]).
 
+mod batch;
+
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
@@ -18,6 +20,7 @@ use tetherfly_core::controller::{HighLevelState, Phase};
 use tetherfly_core::error::Error as CoreError;
 use tetherfly_core::metrics::FlightMetrics;
 use tetherfly_core::mission::{MissionParams, MissionRecord, run_mission};
+use tetherfly_core::task::RenderState;
 use tetherfly_core::task::{
     self, POLICY_STATE_DIM, ReferencePolicyCore, TaskError, TaskParams, decode_state, encode_state,
 };
@@ -173,6 +176,26 @@ fn py_shape(shape: &[usize]) -> String {
     }
 }
 
+/// A `RenderState` as the dict of `TaskEnv.render_state()`.
+fn render_state_dict<'py>(py: Python<'py>, r: &RenderState) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item(
+        "position_xyz_m",
+        PyArray1::from_slice(py, &r.position_xyz_m),
+    )?;
+    d.set_item("roll_rad", r.roll_rad)?;
+    d.set_item("pitch_rad", r.pitch_rad)?;
+    d.set_item("yaw_rad", r.yaw_rad)?;
+    d.set_item("pulley_xyz_m", PyArray1::from_slice(py, &r.pulley_xyz_m))?;
+    d.set_item("tether_slack_m", r.tether_slack_m)?;
+    d.set_item("tether_tension_n", r.tether_tension_n)?;
+    d.set_item("targets_xyz_m", rows3(py, &r.targets_xyz_m)?)?;
+    d.set_item("active_zone", r.active_zone)?;
+    d.set_item("t_s", r.t_s)?;
+    d.set_item("wind_xyz_m_s", PyArray1::from_slice(py, &r.wind_xyz_m_s))?;
+    Ok(d)
+}
+
 fn names_list(names: &[(&str, &str)]) -> Vec<(String, String)> {
     names
         .iter()
@@ -311,22 +334,7 @@ impl TaskEnv {
         let r = self.inner.render_state().ok_or_else(|| {
             TetherflyError::new_err("render_state() before the first reset(): call reset() first")
         })?;
-        let d = PyDict::new(py);
-        d.set_item(
-            "position_xyz_m",
-            PyArray1::from_slice(py, &r.position_xyz_m),
-        )?;
-        d.set_item("roll_rad", r.roll_rad)?;
-        d.set_item("pitch_rad", r.pitch_rad)?;
-        d.set_item("yaw_rad", r.yaw_rad)?;
-        d.set_item("pulley_xyz_m", PyArray1::from_slice(py, &r.pulley_xyz_m))?;
-        d.set_item("tether_slack_m", r.tether_slack_m)?;
-        d.set_item("tether_tension_n", r.tether_tension_n)?;
-        d.set_item("targets_xyz_m", rows3(py, &r.targets_xyz_m)?)?;
-        d.set_item("active_zone", r.active_zone)?;
-        d.set_item("t_s", r.t_s)?;
-        d.set_item("wind_xyz_m_s", PyArray1::from_slice(py, &r.wind_xyz_m_s))?;
-        Ok(d)
+        render_state_dict(py, &r)
     }
 
     /// The validated TaskParams JSON.
@@ -391,59 +399,75 @@ impl ReferencePolicy {
         state: Option<PyReadonlyArrayDyn<'py, f64>>,
         episode_start: Option<PyReadonlyArrayDyn<'py, bool>>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let dim = self.inner.obs_dim();
-        let shape = obs.shape().to_vec();
-        if shape.len() != 2 || shape[1] != dim {
-            return Err(PyValueError::new_err(format!(
-                "expected obs of shape (N, {dim}), got {}",
-                py_shape(&shape)
-            )));
-        }
-        let n = shape[0];
-        let obs_v: Vec<f32> = obs.as_array().iter().copied().collect();
-        let (mut states, mut starts) = match &state {
-            None => (vec![HighLevelState::default(); n], vec![true; n]),
-            Some(s) => {
-                if s.shape() != [n, POLICY_STATE_DIM] {
-                    return Err(PyValueError::new_err(format!(
-                        "expected state of shape ({n}, {POLICY_STATE_DIM}), got {}",
-                        py_shape(s.shape())
-                    )));
-                }
-                let flat: Vec<f64> = s.as_array().iter().copied().collect();
-                let states = flat
-                    .chunks_exact(POLICY_STATE_DIM)
-                    .map(|c| decode_state(&[c[0], c[1], c[2]]))
-                    .collect::<Result<Vec<_>, _>>()
-                    .map_err(task_err)?;
-                (states, vec![false; n])
-            }
-        };
-        if let Some(e) = &episode_start {
-            if e.shape() != [n] {
+        let policy = &self.inner;
+        predict_with(
+            py,
+            policy.obs_dim(),
+            obs,
+            state,
+            episode_start,
+            |o, st, e, a| policy.predict(o, st, Some(e), a).map_err(task_err),
+        )
+    }
+}
+
+/// The argument checks and conversions of a reference-policy `predict`; `run(obs, states,
+/// episode_start, actions)` computes the actions (with the GIL released).
+fn predict_with<'py>(
+    py: Python<'py>,
+    dim: usize,
+    obs: PyReadonlyArrayDyn<'py, f32>,
+    state: Option<PyReadonlyArrayDyn<'py, f64>>,
+    episode_start: Option<PyReadonlyArrayDyn<'py, bool>>,
+    run: impl FnOnce(&[f32], &mut [HighLevelState], &[bool], &mut [f32]) -> PyResult<()> + Send,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let shape = obs.shape().to_vec();
+    if shape.len() != 2 || shape[1] != dim {
+        return Err(PyValueError::new_err(format!(
+            "expected obs of shape (N, {dim}), got {}",
+            py_shape(&shape)
+        )));
+    }
+    let n = shape[0];
+    let obs_v: Vec<f32> = obs.as_array().iter().copied().collect();
+    let (mut states, mut starts) = match &state {
+        None => (vec![HighLevelState::default(); n], vec![true; n]),
+        Some(s) => {
+            if s.shape() != [n, POLICY_STATE_DIM] {
                 return Err(PyValueError::new_err(format!(
-                    "expected episode_start of shape ({n},), got {}",
-                    py_shape(e.shape())
+                    "expected state of shape ({n}, {POLICY_STATE_DIM}), got {}",
+                    py_shape(s.shape())
                 )));
             }
-            for (s, x) in starts.iter_mut().zip(e.as_array().iter()) {
-                *s |= *x;
-            }
+            let flat: Vec<f64> = s.as_array().iter().copied().collect();
+            let states = flat
+                .chunks_exact(POLICY_STATE_DIM)
+                .map(|c| decode_state(&[c[0], c[1], c[2]]))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(task_err)?;
+            (states, vec![false; n])
         }
-        let mut actions = vec![0.0f32; n * 3];
-        let policy = &self.inner;
-        guard(|| {
-            py.detach(|| policy.predict(&obs_v, &mut states, Some(&starts), &mut actions))
-                .map_err(task_err)
-        })?;
-        let codes: Vec<f64> = states.iter().flat_map(encode_state).collect();
-        Ok((
-            PyArray1::from_vec(py, actions).reshape([n, 3])?.into_any(),
-            PyArray1::from_vec(py, codes)
-                .reshape([n, POLICY_STATE_DIM])?
-                .into_any(),
-        ))
+    };
+    if let Some(e) = &episode_start {
+        if e.shape() != [n] {
+            return Err(PyValueError::new_err(format!(
+                "expected episode_start of shape ({n},), got {}",
+                py_shape(e.shape())
+            )));
+        }
+        for (s, x) in starts.iter_mut().zip(e.as_array().iter()) {
+            *s |= *x;
+        }
     }
+    let mut actions = vec![0.0f32; n * 3];
+    guard(|| py.detach(|| run(&obs_v, &mut states, &starts, &mut actions)))?;
+    let codes: Vec<f64> = states.iter().flat_map(encode_state).collect();
+    Ok((
+        PyArray1::from_vec(py, actions).reshape([n, 3])?.into_any(),
+        PyArray1::from_vec(py, codes)
+            .reshape([n, POLICY_STATE_DIM])?
+            .into_any(),
+    ))
 }
 
 /// The 50 Hz scalar columns of a mission log, by name.
@@ -533,5 +557,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_class::<TaskEnv>()?;
     m.add_class::<ReferencePolicy>()?;
+    m.add_class::<batch::BatchEnv>()?;
+    m.add(
+        "AUTORESET_MODES",
+        tetherfly_core::batch::AutoresetMode::NAMES.to_vec(),
+    )?;
     Ok(())
 }
