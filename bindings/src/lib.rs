@@ -558,6 +558,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<TaskEnv>()?;
     m.add_class::<ReferencePolicy>()?;
     m.add_class::<batch::BatchEnv>()?;
+    let phases: Vec<&str> = Phase::ALL.iter().map(|p| p.name()).collect();
+    m.add("PHASE_NAMES", phases)?;
     m.add(
         "AUTORESET_MODES",
         tetherfly_core::batch::AutoresetMode::NAMES.to_vec(),

@@ -1,0 +1,340 @@
+"""Native Gymnasium vector environments of tetherfly: thin views of ``tetherfly._core.BatchEnv``.
+
+``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point", num_threads=T,
+**options)`` builds one of these: N environments stepped in one Rust call on a thread pool of T
+threads (default: the machine's cores), with the GIL released, and the time limit inside (no
+wrappers). The keyword options are the single environment's (``tetherfly.envs.TetherflyEnv``).
+
+Same seeds give the same rollouts as a loop over ``gym.make`` environments (tested): sub-env i
+is seeded ``seed + i``, and each later episode of sub-env i takes its seed from a generator
+seeded like the single environment's ``np_random``, one draw per reset, as the single
+environment does when it is reset without a seed.
+"""
+
+from __future__ import annotations
+
+import collections
+import json
+from typing import Any, ClassVar
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from tetherfly import _core
+from tetherfly._core import ParameterError
+from tetherfly.envs import (
+    FIGURE_EIGHT_ID,
+    RENDER_PATH_LENGTH,
+    TAKEOFF_FIGURE_EIGHT_ID,
+    _Renderer,
+)
+
+#: The core seeds of later episodes are drawn like the single environment's: uniformly in
+#: [0, 2**63 - 1) from the sub-env's generator.
+_SEED_BOUND = 2**63 - 1
+_CAUSES = np.asarray(_core.TERMINATION_CAUSES, dtype=object)
+_PHASES = np.asarray(_core.PHASE_NAMES, dtype=object)
+
+
+def _autoreset_mode(value: AutoresetMode | str) -> AutoresetMode:
+    try:
+        return AutoresetMode(value)
+    except ValueError:
+        allowed = ", ".join(repr(m.value) for m in AutoresetMode)
+        raise ParameterError(
+            f"autoreset_mode: unknown value {value!r}; allowed: an AutoresetMode or {allowed}"
+        ) from None
+
+
+def task_config_json(task_id: str, options: dict[str, Any]) -> str:
+    """The validated TaskParams JSON of ``task_id`` with the keyword ``options`` (``None``
+    values dropped, as the single environment does)."""
+    given = {k: v for k, v in options.items() if v is not None}
+    try:
+        options_json = json.dumps(given, allow_nan=False)
+    except (TypeError, ValueError) as err:
+        raise ParameterError(f"options are not JSON-serialisable: {err}") from err
+    return _core.task_config(task_id, options_json)
+
+
+class SeedStreams:
+    """Per-sub-env seeding that reproduces N single environments.
+
+    Sub-env i's generator is seeded as the single environment's ``np_random`` (``seed + i``);
+    each reset consumes one draw, taken in advance (``next_seeds``) so that the core can reset
+    a finished sub-env inside its step without calling back into Python.
+    """
+
+    def __init__(self, num_envs: int) -> None:
+        self.num_envs = num_envs
+        self.rngs: list[np.random.Generator | None] = [None] * num_envs
+        #: The core seed of each sub-env's next reset (uint64, passed to ``BatchEnv.step``).
+        self.next_seeds = np.zeros(num_envs, dtype=np.uint64)
+
+    def seeds_for_reset(self, seed: int | list[int | None] | None, mask: np.ndarray) -> np.ndarray:
+        """The core seeds of a reset of the sub-envs in ``mask``; ``seed`` as Gymnasium's
+        ``VectorEnv.reset``: None, an int (``seed + i``) or one seed (or None) per sub-env."""
+        n = self.num_envs
+        if seed is None or isinstance(seed, (int, np.integer)):
+            per_env = [None if seed is None else int(seed) + i for i in range(n)]
+        else:
+            per_env = list(seed)
+            if len(per_env) != n:
+                raise ValueError(f"expected {n} seeds (one per sub-env), got {len(per_env)}")
+        seeds = self.next_seeds.copy()
+        for i in np.flatnonzero(mask):
+            s = per_env[i]
+            if s is not None:
+                self.rngs[i] = seeding.np_random(int(s))[0]
+                seeds[i] = int(s)
+            elif self.rngs[i] is None:
+                rng = seeding.np_random(None)[0]
+                self.rngs[i] = rng
+                seeds[i] = int(rng.integers(0, _SEED_BOUND))
+            self._draw_next(int(i))
+        return seeds
+
+    def consumed(self, reset_mask: np.ndarray) -> None:
+        """The sub-envs in ``reset_mask`` were just reset with ``next_seeds``: draw anew."""
+        for i in np.flatnonzero(reset_mask):
+            self._draw_next(int(i))
+
+    def _draw_next(self, i: int) -> None:
+        rng = self.rngs[i]
+        if rng is not None:
+            self.next_seeds[i] = rng.integers(0, _SEED_BOUND)
+
+
+class TetherflyVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
+    """N tetherfly environments of one task in one native batch (a ``gymnasium.vector.VectorEnv``).
+
+    Keyword arguments: ``num_envs``, ``max_episode_steps`` (``make_vec`` passes the registered
+    one; truncation comes at the earlier of it and the task's ``episode_duration_s``),
+    ``render_mode`` (``"rgb_array"``), ``num_threads`` (default: the machine's cores),
+    ``autoreset_mode`` (an ``AutoresetMode`` or its value, default NEXT_STEP), and the single
+    environment's task options.
+
+    Infos are dicts of arrays with ``_key`` masks, as ``SyncVectorEnv`` over the single
+    environments builds them: ``reward_terms`` (a dict per term), ``termination`` (cause name
+    or None), ``t_s``, ``phase``, ``active_zone``; in SAME_STEP also ``final_obs`` and
+    ``final_info``. Returned arrays are fresh copies.
+    """
+
+    TASK_ID: ClassVar[str] = ""
+    metadata: ClassVar[dict[str, Any]] = {  # type: ignore[misc]
+        "render_modes": ["rgb_array"],
+        "render_fps": 10,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        max_episode_steps: int | None = None,
+        render_mode: str | None = None,
+        *,
+        num_threads: int | None = None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        **options: Any,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ParameterError(
+                f"render_mode: unknown value {render_mode!r}; allowed: None, 'rgb_array'"
+            )
+        mode = _autoreset_mode(autoreset_mode)
+        self._init_args = {
+            "num_envs": num_envs,
+            "max_episode_steps": max_episode_steps,
+            "render_mode": render_mode,
+            "num_threads": num_threads,
+            "autoreset_mode": mode,
+            **options,
+        }
+        #: The keyword task options given (without the ``None`` ones).
+        self.options: dict[str, Any] = {k: v for k, v in options.items() if v is not None}
+        #: The full task configuration (``TaskParams`` JSON), as the single env's.
+        self.config_json: str = task_config_json(self.TASK_ID, options)
+        self.config: dict[str, Any] = json.loads(self.config_json)
+        self._core = _core.BatchEnv(
+            self.config_json, num_envs, 0, num_threads, mode.value, max_episode_steps
+        )
+        self.num_envs = self._core.num_envs
+        self.num_threads: int = self._core.num_threads
+        self.max_episode_steps: int = self._core.max_episode_steps
+        self.render_mode = render_mode
+        self.metadata = {**type(self).metadata, "autoreset_mode": mode}  # type: ignore[misc]
+        fps = 1.0 / float(self.config.get("decision_period_s", 0.1))
+        self.metadata["render_fps"] = round(fps) if fps >= 1 else fps
+
+        probe = _core.TaskEnv(self.config_json, 0)
+        self.single_observation_space = spaces.Box(
+            low=probe.observation_low(), high=probe.observation_high(), dtype=np.float32
+        )
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_names: list[str] = [n for n, _ in probe.observation_names()]
+        self.action_names: list[str] = [n for n, _ in probe.action_names()]
+
+        self._seeds = SeedStreams(self.num_envs)
+        #: Sub-envs drawn by ``render()``.
+        self.render_indices: tuple[int, ...] = (0,)
+        self._renderers: dict[int, _Renderer] = {}
+        self._paths: dict[int, collections.deque[np.ndarray]] = {}
+
+    # -- Gymnasium API -------------------------------------------------------------------------
+
+    def reset(
+        self,
+        *,
+        seed: int | list[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Resets every sub-env, or those in ``options["reset_mask"]`` (a bool array (N,), as
+        ``SyncVectorEnv``; the way to reset in DISABLED mode)."""
+        super().reset(seed=seed)
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if options:
+            raise ParameterError(
+                f"reset options: unknown key(s) {sorted(options)}; only 'reset_mask' is "
+                "accepted (configure the task with keyword options of make_vec)"
+            )
+        if mask is None:
+            mask = np.ones(self.num_envs, dtype=np.bool_)
+        elif not (
+            isinstance(mask, np.ndarray)
+            and mask.dtype == np.bool_
+            and mask.shape == (self.num_envs,)
+            and mask.any()
+        ):
+            raise ValueError(
+                f"expected options['reset_mask'] a bool array of shape ({self.num_envs},) with "
+                f"a True value, got {mask!r}"
+            )
+        seeds = self._seeds.seeds_for_reset(seed, mask)
+        self._core.reset(seeds, None if mask.all() else mask)
+        self._record_paths(mask)
+        return self._core.obs.copy(), {}
+
+    def step(
+        self, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Steps all sub-envs. ``actions``: shape (N, 3), finite (else ``ValueError``); finite
+        values outside [-1, 1] are clipped."""
+        a = np.asarray(actions, dtype=np.float32)
+        core = self._core
+        core.step(a, self._seeds.next_seeds)
+        reset = core.autoreset
+        mode = self.metadata["autoreset_mode"]
+        infos: dict[str, Any] = {}
+        if mode == AutoresetMode.DISABLED or not reset.any():
+            infos = self._step_infos(np.ones(self.num_envs, dtype=np.bool_))
+        else:
+            self._seeds.consumed(reset)
+            infos = self._step_infos(~reset)
+            if mode == AutoresetMode.SAME_STEP:
+                final_obs = np.full(self.num_envs, None, dtype=object)
+                for i in np.flatnonzero(reset):
+                    final_obs[i] = core.final_obs[i].copy()
+                infos["final_obs"], infos["_final_obs"] = final_obs, reset.copy()
+                infos["final_info"], infos["_final_info"] = self._step_infos(reset), reset.copy()
+        self._record_paths(reset)
+        return (
+            core.obs.copy(),
+            core.rewards.copy(),
+            core.terminated.copy(),
+            core.truncated.copy(),
+            infos,
+        )
+
+    def _step_infos(self, mask: np.ndarray) -> dict[str, Any]:
+        """The step infos of the sub-envs in ``mask``, laid out as ``SyncVectorEnv`` lays out
+        the single envs' infos (unset entries 0 or None, one ``_key`` mask per key)."""
+        if not mask.any():
+            return {}
+        core = self._core
+        terms: dict[str, Any] = {}
+        for k, name in enumerate(_core.REWARD_TERM_NAMES):
+            terms[name] = np.where(mask, core.reward_terms[:, k], 0.0)
+            terms[f"_{name}"] = mask.copy()
+        causes = np.full(self.num_envs, None, dtype=object)
+        codes = core.termination
+        hit = mask & (codes >= 0)
+        causes[hit] = _CAUSES[codes[hit]]
+        phases = np.full(self.num_envs, None, dtype=object)
+        phases[mask] = _PHASES[core.phase[mask]]
+        return {
+            "reward_terms": terms,
+            "_reward_terms": mask.copy(),
+            "termination": causes,
+            "_termination": mask.copy(),
+            "t_s": np.where(mask, core.t_s, 0.0),
+            "_t_s": mask.copy(),
+            "phase": phases,
+            "_phase": mask.copy(),
+            "active_zone": np.where(mask, core.active_zone.astype(np.int64), 0),
+            "_active_zone": mask.copy(),
+        }
+
+    def predict_reference(
+        self,
+        obs: np.ndarray,
+        state: np.ndarray | None = None,
+        episode_start: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The paper's controller for a batch of observations, on this env's thread pool:
+        ``(actions (n, 3), state (n, 3))`` as ``tetherfly.ReferencePolicy.predict``."""
+        return self._core.predict_reference(
+            np.ascontiguousarray(obs, dtype=np.float32), state, episode_start
+        )
+
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """``rgb_array``: one H x W x 3 frame per sub-env in ``render_indices`` (default: sub-env
+        0 only), drawn as the single environment draws them."""
+        if self.render_mode is None:
+            return None
+        frames = []
+        for i in self.render_indices:
+            renderer = self._renderers.setdefault(i, _Renderer())
+            path = self._paths.setdefault(i, collections.deque(maxlen=RENDER_PATH_LENGTH))
+            frames.append(renderer.draw(self._core.render_state(i), path, self.config))
+        return tuple(frames)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        for renderer in self._renderers.values():
+            renderer.close()
+        self._renderers.clear()
+
+    def _record_paths(self, reset: np.ndarray) -> None:
+        """Appends the drawn sub-envs' positions; a sub-env in ``reset`` starts a new path."""
+        if self.render_mode is None:
+            return
+        for i in self.render_indices:
+            path = self._paths.setdefault(i, collections.deque(maxlen=RENDER_PATH_LENGTH))
+            if reset[i]:
+                path.clear()
+            path.append(np.asarray(self._core.render_state(i)["position_xyz_m"]))
+
+    # -- pickling: rebuilt from the constructor arguments (a fresh batch; reset it) ------------
+
+    def __getstate__(self) -> dict[str, Any]:
+        return dict(self._init_args)
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        type(self).__init__(self, **state)
+
+
+class FigureEightVectorEnv(TetherflyVectorEnv):
+    """``tetherfly/FigureEight-v0`` as a native vector environment."""
+
+    TASK_ID = FIGURE_EIGHT_ID
+
+
+class TakeoffFigureEightVectorEnv(TetherflyVectorEnv):
+    """``tetherfly/TakeoffFigureEight-v0`` as a native vector environment."""
+
+    TASK_ID = TAKEOFF_FIGURE_EIGHT_ID
