@@ -45,11 +45,11 @@ use crate::task::{
 pub const NUM_REWARD_TERMS: usize = REWARD_TERM_NAMES.len();
 
 /// Below this many 50 Hz control ticks per batch call (sub-envs x ticks per decision) the batch
-/// steps serially. One tick of the 6-DOF plant costs about 10 us on the reference machine and
-/// a rayon dispatch with a wake-up about 20-50 us, so two sub-envs at the default 0.1 s
-/// decision period (10 ticks) already gain from a second thread; one does not. Measured with
-/// `tetherfly bench` (docs/performance.md).
-pub const SERIAL_TICKS_THRESHOLD: u64 = 8;
+/// steps serially. Measured on the reference machine (2 cores, FigureEight 6-DOF, 0.1 s
+/// decisions = 5 ticks, about 80 us per env step): 2 threads against 1 gave 0.84x at 2 envs,
+/// 0.52x at 4, 1.56x at 8 and 1.81x at 16 (waking the pool's workers costs about as much as a
+/// few env steps), so the crossover lies between 20 and 40 ticks (docs/performance.md).
+pub const SERIAL_TICKS_THRESHOLD: u64 = 40;
 
 /// Below this many observations [`BatchEnv::predict_reference`] runs serially: one policy
 /// evaluation costs well under a microsecond, less than a dispatch.

@@ -181,7 +181,7 @@ class BatchEnv:
     def obs_dim(self) -> int: ...
     @property
     def autoreset_mode(self) -> str:
-        """"NextStep", "SameStep" or "Disabled" (gymnasium's `AutoresetMode` values)."""
+        """One of "NextStep", "SameStep", "Disabled" (gymnasium's `AutoresetMode` values)."""
     @property
     def max_episode_steps(self) -> int:
         """The truncation step: the task's, or the constructor's `max_episode_steps` if earlier."""

@@ -1,0 +1,172 @@
+"""Throughput benchmark: ``python -m tetherfly.bench`` (the CLI's ``tetherfly bench``).
+
+Env steps per second and the real-time factor (simulated seconds per wall-clock second, summed
+over the sub-envs) of ``tetherfly/FigureEight-v0`` (6-DOF, random wind, 0.1 s decisions) for:
+
+- ``core``: ``_core.BatchEnv.step`` alone (the native batch, GIL released);
+- ``gym-vector``: ``tetherfly.vector.FigureEightVectorEnv`` (``gym.make_vec``'s native env);
+- ``sb3-vecenv``: ``tetherfly.sb3.TetherflyVecEnv`` (without VecMonitor);
+- ``gym-sync``: gymnasium's ``SyncVectorEnv`` over ``gym.make`` single envs, for comparison;
+
+for N in {1, 16, 256, 1024} sub-envs and 1 or 2 threads, with each Python path's ratio to the
+core. Then a short PPO run on ``tetherfly.sb3.make_vec_env`` reports the env's share of PPO's
+wall time. Actions are constant (level flight), so episodes rarely end: the figures are the
+stepping cost, resets excluded.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from tetherfly import _core
+from tetherfly.envs import FIGURE_EIGHT_ID
+from tetherfly.vector import FigureEightVectorEnv
+
+#: Env steps measured per configuration (fewer calls at large N); at least MIN_CALLS calls.
+STEPS_PER_CONFIG = 3072
+MIN_CALLS = 3
+
+
+def _rate(step: Callable[[], Any], n: int, steps: int) -> float:
+    """Env steps per second of ``step`` (one call steps ``n`` sub-envs), after one warm-up."""
+    step()
+    calls = max(MIN_CALLS, steps // n)
+    start = time.perf_counter()
+    for _ in range(calls):
+        step()
+    return calls * n / (time.perf_counter() - start)
+
+
+def _paths(n: int, threads: int, steps: int) -> dict[str, float]:
+    """Env steps per second of each path for ``n`` sub-envs on ``threads`` threads."""
+    config = _core.task_config(FIGURE_EIGHT_ID, "{}")
+    actions = np.zeros((n, 3), dtype=np.float32)
+    rates: dict[str, float] = {}
+
+    core = _core.BatchEnv(config, n, 0, threads, "NextStep")
+    core.reset(0)
+    rates["core"] = _rate(lambda: core.step(actions), n, steps)
+
+    vec = FigureEightVectorEnv(num_envs=n, num_threads=threads)
+    vec.reset(seed=0)
+    rates["gym-vector"] = _rate(lambda: vec.step(actions), n, steps)
+    vec.close()
+
+    try:
+        from tetherfly.sb3 import TetherflyVecEnv
+    except ImportError:
+        pass
+    else:
+        venv = TetherflyVecEnv(FIGURE_EIGHT_ID, n, num_threads=threads)
+        venv.reset()
+        rates["sb3-vecenv"] = _rate(lambda: venv.step(actions), n, steps)
+
+    # One process, one thread: the single envs step one after the other.
+    if threads == 1 and n <= 256:
+        sync = gym.vector.SyncVectorEnv([lambda: gym.make(FIGURE_EIGHT_ID) for _ in range(n)])
+        sync.reset(seed=0)
+        rates["gym-sync"] = _rate(lambda: sync.step(actions), n, steps)
+        sync.close()
+    return rates
+
+
+def throughput(
+    sizes: tuple[int, ...] = (1, 16, 256, 1024),
+    threads: tuple[int, ...] = (1, 2),
+    steps: int = STEPS_PER_CONFIG,
+) -> list[dict[str, Any]]:
+    """One row per (N, threads, path): env steps/s, real-time factor and ratio to the core."""
+    decision_period_s = json.loads(_core.task_config(FIGURE_EIGHT_ID, "{}"))["decision_period_s"]
+    rows = []
+    for n in sizes:
+        for t in threads:
+            rates = _paths(n, t, steps)
+            for path, rate in rates.items():
+                rows.append(
+                    {
+                        "num_envs": n,
+                        "threads": t,
+                        "path": path,
+                        "steps_per_s": rate,
+                        "real_time_factor": rate * decision_period_s,
+                        "ratio_to_core": rate / rates["core"],
+                    }
+                )
+    return rows
+
+
+def ppo_env_share(total_timesteps: int = 8192, n_envs: int = 8) -> dict[str, float]:
+    """Wall time of a short PPO run (MlpPolicy, CPU) and the share spent in the env."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    from tetherfly.sb3 import make_vec_env
+
+    class _Timed(VecEnvWrapper):
+        """Accumulates the time spent in the wrapped env's reset and step_wait."""
+
+        def __init__(self, venv: Any) -> None:
+            super().__init__(venv)
+            self.env_s = 0.0
+
+        def reset(self) -> Any:
+            start = time.perf_counter()
+            out = self.venv.reset()
+            self.env_s += time.perf_counter() - start
+            return out
+
+        def step_wait(self) -> Any:
+            start = time.perf_counter()
+            out = self.venv.step_wait()
+            self.env_s += time.perf_counter() - start
+            return out
+
+    venv = _Timed(make_vec_env(FIGURE_EIGHT_ID, n_envs, seed=0))
+    model = PPO("MlpPolicy", venv, n_steps=512, batch_size=256, seed=0, device="cpu", verbose=0)
+    start = time.perf_counter()
+    model.learn(total_timesteps=total_timesteps)
+    wall_s = time.perf_counter() - start
+    return {
+        "timesteps": float(model.num_timesteps),
+        "wall_s": wall_s,
+        "env_s": venv.env_s,
+        "env_share": venv.env_s / wall_s,
+    }
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="tetherfly bench", description=__doc__.split("\n")[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[1, 16, 256, 1024])
+    parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--steps", type=int, default=STEPS_PER_CONFIG, help="env steps per row")
+    parser.add_argument("--ppo-timesteps", type=int, default=8192, help="0 skips the PPO run")
+    args = parser.parse_args(argv)
+
+    print(f"{'N':>5} {'thr':>3} {'path':<11} {'steps/s':>10} {'RTF':>8} {'vs core':>8}")
+    for r in throughput(tuple(args.sizes), tuple(args.threads), args.steps):
+        print(
+            f"{r['num_envs']:>5} {r['threads']:>3} {r['path']:<11} {r['steps_per_s']:>10.0f} "
+            f"{r['real_time_factor']:>8.0f} {r['ratio_to_core']:>8.2f}",
+            flush=True,
+        )
+    if args.ppo_timesteps > 0:
+        try:
+            ppo = ppo_env_share(args.ppo_timesteps)
+        except ImportError:
+            print("PPO run skipped: stable-baselines3 is not installed")
+        else:
+            print(
+                f"PPO ({ppo['timesteps']:.0f} steps, 8 envs): {ppo['wall_s']:.1f} s wall, "
+                f"env {ppo['env_s']:.1f} s = {100 * ppo['env_share']:.1f} % (target <= 10 %)"
+            )
+
+
+if __name__ == "__main__":
+    main()
