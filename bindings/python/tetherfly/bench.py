@@ -29,19 +29,25 @@ from tetherfly import _core
 from tetherfly.envs import FIGURE_EIGHT_ID
 from tetherfly.vector import FigureEightVectorEnv
 
-#: Env steps measured per configuration (fewer calls at large N); at least MIN_CALLS calls.
-STEPS_PER_CONFIG = 3072
+#: Env steps measured per repeat of a configuration (fewer calls at large N), at least
+#: MIN_CALLS calls; the best of REPEATS repeats is reported (the cores are shared: the best
+#: is the least disturbed).
+STEPS_PER_CONFIG = 4096
 MIN_CALLS = 3
+REPEATS = 2
 
 
 def _rate(step: Callable[[], Any], n: int, steps: int) -> float:
     """Env steps per second of ``step`` (one call steps ``n`` sub-envs), after one warm-up."""
     step()
     calls = max(MIN_CALLS, steps // n)
-    start = time.perf_counter()
-    for _ in range(calls):
-        step()
-    return calls * n / (time.perf_counter() - start)
+    best = 0.0
+    for _ in range(REPEATS):
+        start = time.perf_counter()
+        for _ in range(calls):
+            step()
+        best = max(best, calls * n / (time.perf_counter() - start))
+    return best
 
 
 def _paths(n: int, threads: int, steps: int) -> dict[str, float]:
