@@ -22,12 +22,9 @@ VECTOR_CLASSES = {
 QUICK = {"action_mode": "surfaces", "plant": "simplified", "episode_duration_s": 2.0}
 
 
-@pytest.fixture(autouse=True)
-def _vector_entry_points(monkeypatch: pytest.MonkeyPatch) -> None:
-    """The registration's ``vector_entry_point=`` (set here until ``tetherfly/__init__.py``
-    registers it; a no-op then)."""
-    for env_id, entry in VECTOR_CLASSES.items():
-        monkeypatch.setattr(gym.registry[env_id], "vector_entry_point", entry)
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_registration_names_the_native_vector_env(env_id: str) -> None:
+    assert gym.registry[env_id].vector_entry_point == VECTOR_CLASSES[env_id]
 
 
 def make_vec(env_id: str, n: int, **kwargs: Any) -> gym.vector.VectorEnv:

@@ -60,13 +60,18 @@ __all__ = [
 # that gym.make adds is the Gymnasium-visible statement of the default. Tested against the core.
 _MAX_EPISODE_STEPS = {FIGURE_EIGHT_ID: 1200, TAKEOFF_FIGURE_EIGHT_ID: 1500}
 
-for _env_id, _entry_point in (
-    (FIGURE_EIGHT_ID, "tetherfly.envs:FigureEightEnv"),
-    (TAKEOFF_FIGURE_EIGHT_ID, "tetherfly.envs:TakeoffFigureEightEnv"),
+for _env_id, _entry_point, _vector_entry_point in (
+    (FIGURE_EIGHT_ID, "tetherfly.envs:FigureEightEnv", "tetherfly.vector:FigureEightVectorEnv"),
+    (
+        TAKEOFF_FIGURE_EIGHT_ID,
+        "tetherfly.envs:TakeoffFigureEightEnv",
+        "tetherfly.vector:TakeoffFigureEightVectorEnv",
+    ),
 ):
     if _env_id not in gymnasium.registry:  # importlib.reload must not register twice
         gymnasium.register(
             id=_env_id,
             entry_point=_entry_point,
+            vector_entry_point=_vector_entry_point,
             max_episode_steps=_MAX_EPISODE_STEPS[_env_id],
         )

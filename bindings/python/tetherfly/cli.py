@@ -57,6 +57,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = False
+    sub.add_parser(
+        "bench",
+        help="throughput of the core batch, the vector envs and SB3 (tetherfly bench --help)",
+        add_help=False,
+    )
     fly = sub.add_parser(
         "fly",
         help="fly the paper's mission and compare it with the paper",
@@ -225,7 +230,15 @@ def fly(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, rest = parser.parse_known_args(argv)
+    if args.command == "bench":
+        # The benchmark has its own options (tetherfly bench --help).
+        from tetherfly.bench import main as bench_main
+
+        bench_main(rest)
+        return 0
+    if rest:
+        parser.error(f"unrecognized arguments: {' '.join(rest)}")
     if args.command is None:
         parser.print_help()
         return 2
