@@ -24,7 +24,7 @@ from gymnasium import spaces
 
 from tetherfly import _core
 from tetherfly._core import ParameterError
-from tetherfly.vector import SeedStreams, task_config_json
+from tetherfly.vector import SeedStreams, predict_reference, task_config_json
 
 try:
     from stable_baselines3.common.vec_env import VecEnv, VecMonitor
@@ -122,9 +122,7 @@ class TetherflyVecEnv(VecEnv):
     ) -> tuple[np.ndarray, np.ndarray]:
         """The paper's controller for a batch of observations, on this env's thread pool:
         ``(actions (n, 3), state (n, 3))`` as ``tetherfly.ReferencePolicy.predict``."""
-        return self._core.predict_reference(
-            np.ascontiguousarray(obs, dtype=np.float32), state, episode_start
-        )
+        return predict_reference(self._core, obs, state, episode_start)
 
     # -- attribute access (the sub-envs share the batch's attributes) --------------------------
 

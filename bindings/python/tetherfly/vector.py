@@ -60,6 +60,17 @@ def task_config_json(task_id: str, options: dict[str, Any]) -> str:
     return _core.task_config(task_id, options_json)
 
 
+def predict_reference(
+    core: _core.BatchEnv,
+    obs: np.ndarray,
+    state: np.ndarray | None,
+    episode_start: np.ndarray | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The batched reference policy of a native batch (shared by the vector env and the SB3
+    VecEnv)."""
+    return core.predict_reference(np.ascontiguousarray(obs, dtype=np.float32), state, episode_start)
+
+
 class SeedStreams:
     """Per-sub-env seeding that reproduces N single environments.
 
@@ -288,9 +299,7 @@ class TetherflyVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     ) -> tuple[np.ndarray, np.ndarray]:
         """The paper's controller for a batch of observations, on this env's thread pool:
         ``(actions (n, 3), state (n, 3))`` as ``tetherfly.ReferencePolicy.predict``."""
-        return self._core.predict_reference(
-            np.ascontiguousarray(obs, dtype=np.float32), state, episode_start
-        )
+        return predict_reference(self._core, obs, state, episode_start)
 
     def render(self) -> tuple[np.ndarray, ...] | None:
         """``rgb_array``: one H x W x 3 frame per sub-env in ``render_indices`` (default: sub-env
