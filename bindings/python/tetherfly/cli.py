@@ -1,4 +1,5 @@
-"""Command line: ``tetherfly fly`` flies the paper's mission and reports it.
+"""Command line: ``tetherfly fly`` flies the paper's mission and reports it; ``tetherfly
+evaluate`` runs a benchmark suite (``tetherfly.benchmark``).
 
 ``tetherfly fly [--wind W] [--seconds S] [--seed N] [--plant P] [--out DIR]`` simulates the whole
 mission (slide launch, take-off, climb, transition, figure-of-eight), prints the phases with their
@@ -95,7 +96,88 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument(
         "--no-figures", action="store_true", help="skip the PNG figures (CSV and JSON only)"
     )
+    ev = sub.add_parser(
+        "evaluate",
+        help="run a benchmark suite with a policy (docs/benchmark.md)",
+        description="Run a benchmark suite (fixed scenarios and seeds, one episode per seed) "
+        "with a policy on the native vector env; print a table (one row per scenario and the "
+        "total), write JSON and CSV, and a figure of the policy's patterns and altitude against "
+        "the reference's.",
+    )
+    ev.add_argument(
+        "--policy",
+        default="reference",
+        help="'reference', 'random' or the path of a Stable-Baselines3 model zip "
+        "(default: reference)",
+    )
+    ev.add_argument("--algo", choices=("ppo", "sac"), default=None, help="algorithm of the model")
+    ev.add_argument("--suite", default="paper", help="suite: paper or hard (default: paper)")
+    ev.add_argument(
+        "--task",
+        default="figure-eight",
+        choices=("figure-eight", "takeoff"),
+        help="task (default: figure-eight)",
+    )
+    ev.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="results JSON (default: runs/eval-<policy>-<suite>/results.json); the CSV and the "
+        "figure are written next to it",
+    )
+    ev.add_argument("--threads", type=int, default=None, help="batch threads (default: all)")
+    ev.add_argument("--no-figures", action="store_true", help="skip the comparison figure")
     return parser
+
+
+def evaluate(args: argparse.Namespace) -> int:
+    from tetherfly import benchmark
+
+    if args.suite not in benchmark.SUITES:
+        raise UserError(f"unknown suite {args.suite!r}; allowed: {', '.join(benchmark.SUITES)}")
+    if args.policy not in ("reference", "random") and not Path(args.policy).exists():
+        raise UserError(f"no such model file: {args.policy}")
+    name = Path(args.policy).stem if args.policy not in ("reference", "random") else args.policy
+    out = (
+        args.out
+        if args.out is not None
+        else Path("runs") / f"eval-{name}-{args.suite}" / ("results.json")
+    )
+    results = benchmark.evaluate(
+        args.policy,
+        suite=args.suite,
+        task=args.task,
+        algo=args.algo,
+        num_threads=args.threads,
+        progress=sys.stderr.isatty(),
+        keep_logs=not args.no_figures,
+    )
+    try:
+        written = benchmark.write_results(results, out)
+        if not args.no_figures:
+            logs = {results["policy"]: results["logs"]}
+            if args.policy != "reference":
+                first = [
+                    {
+                        "name": sc["name"],
+                        "groups": [{**sc["groups"][0], "seeds": sc["groups"][0]["seeds"][:1]}],
+                    }
+                    for sc in benchmark.get_suite(args.suite)
+                ]
+                ref = benchmark.evaluate("reference", suite=first, task=args.task, keep_logs=True)
+                logs["reference"] = ref["logs"]
+            written.append(benchmark.plot_comparison(logs, out.with_name(out.stem + "_xy_z.png")))
+    except OSError as err:
+        raise UserError(f"cannot write to {out}: {err.strerror or err}") from err
+    proto = results["protocol"]
+    print(
+        f"tetherfly evaluate: policy {results['policy']}, suite {args.suite}, "
+        f"task {results['task']}, protocol {proto['version']}, {results['wall_s']:.1f} s wall"
+    )
+    print(benchmark.format_table(results))
+    print()
+    print(f"Wrote {', '.join(str(p) for p in written)}")
+    return 0
 
 
 def _fmt(value: Any, unit: str = "", digits: int = 1, scale: float = 1.0) -> str:
@@ -245,6 +327,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "fly":
             return fly(args)
+        if args.command == "evaluate":
+            return evaluate(args)
     except (TetherflyError, UserError) as err:
         print(f"tetherfly {args.command}: error: {err}", file=sys.stderr)
         return 2

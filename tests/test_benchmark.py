@@ -1,0 +1,228 @@
+"""The benchmark protocol (tetherfly.benchmark, docs/benchmark.md): metrics on hand-made
+trajectories, the protocol version, the evaluate pipeline, and `tetherfly evaluate`."""
+
+from __future__ import annotations
+
+import copy
+import importlib.util
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tetherfly import benchmark as bm
+from tetherfly.cli import main as cli_main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _square_wave(t: np.ndarray, half_period_s: float) -> np.ndarray:
+    """+1 / -1 switching at every multiple of half_period_s (the first switch at half_period_s)."""
+    k = np.floor(t / half_period_s + 1e-9).astype(int)
+    return np.where(k % 2 == 0, 1, -1).astype(np.int8)
+
+
+def test_cycles_per_minute_counts_half_the_zone_switches():
+    t = np.linspace(0.0, 120.0, 1201)
+    zone = _square_wave(t, 10.0)  # 12 switches in 2 min: 6 cycles
+    assert bm.zone_switches(zone).size == 12
+    assert bm.cycles_per_minute(t, zone) == pytest.approx(3.0)
+    assert bm.cycles_per_minute(t, np.ones_like(zone)) == 0.0
+    assert bm.cycles_per_minute(t[:1], zone[:1]) == 0.0
+
+
+def test_altitude_rms_and_drop_after_the_transition():
+    z = np.r_[np.full(10, 20.0), np.tile([48.0, 52.0], 50)]  # the climb, then +-2 m about 50 m
+    after = np.r_[np.zeros(10, bool), np.ones(100, bool)]
+    rms, drop = bm.altitude_errors(z, 50.0, after)
+    assert rms == pytest.approx(2.0)
+    assert drop == pytest.approx(2.0)
+    rms, drop = bm.altitude_errors(np.full(5, 55.0), 50.0, np.ones(5, bool))
+    assert (rms, drop) == (pytest.approx(5.0), 0.0)  # above the reference: no drop
+    assert all(math.isnan(v) for v in bm.altitude_errors(z, 50.0, np.zeros(110, bool)))
+
+
+def test_tension_percentiles():
+    mean, p95, peak = bm.tension_stats(np.arange(101.0)[::-1])
+    assert (mean, p95, peak) == (pytest.approx(50.0), pytest.approx(95.0), 100.0)
+
+
+def test_roll_rms_peak_and_aileron_share():
+    rms, peak = bm.rms_and_peak(np.array([0.3, -0.3, 0.3, -0.4]))
+    assert rms == pytest.approx(math.sqrt((3 * 0.09 + 0.16) / 4))
+    assert peak == pytest.approx(0.4)
+    assert bm.share_within(np.array([0.0, 0.1, -0.2, 0.3]), 0.15) == pytest.approx(0.5)
+
+
+def test_thrust_energy_per_cycle():
+    thrust, airspeed = np.full(100, 10.0), np.full(100, 12.0)  # 120 W for 10 s
+    assert bm.thrust_energy_per_cycle(thrust, airspeed, 0.1, 2.0) == pytest.approx(600.0)
+    assert math.isnan(bm.thrust_energy_per_cycle(thrust, airspeed, 0.1, 0.5))
+
+
+def test_turn_point_spread_ignores_the_transition_switch():
+    t = np.linspace(0.0, 130.0, 1301)  # 13 switches: the transition's, then 6 turns at each end
+    zone = _square_wave(t, 10.0)
+    pos = np.zeros((t.size, 3))
+    idx = bm.zone_switches(zone)
+    pos[idx[0]] = (0.0, -100.0, 20.0)  # the end of the transition: far away, not a turn point
+    for j, k in enumerate(idx[1:]):
+        y = 55.0 if zone[k] == 1 else 40.0
+        pos[k] = (30.0 if zone[k] == 1 else -30.0, y + (0.5 if (j // 2) % 2 else -0.5), 50.0)
+    assert bm.turn_point_spread(pos, zone) == pytest.approx(0.5)
+    assert math.isnan(bm.turn_point_spread(pos, np.ones_like(zone)))
+
+
+def test_episode_metrics_and_summary_on_a_hand_made_episode():
+    t = np.linspace(0.0, 120.0, 1201)
+    n = t.size
+    zone = _square_wave(t, 10.0)
+    phase = np.where(t >= 10.0, bm.PHASE_FIGURE_EIGHT, 2).astype(np.uint8)
+    z = np.where(phase == bm.PHASE_FIGURE_EIGHT, 47.0, 30.0)
+    log = bm.EpisodeLog(
+        t_s=t,
+        position_m=np.c_[np.zeros(n), np.zeros(n), z],
+        roll_rad=np.full(n, math.radians(30.0)),
+        airspeed_m_s=np.full(n, 13.0),
+        aileron_rad=np.full(n, math.radians(5.0)),
+        thrust_n=np.full(n, 2.0),
+        tension_n=np.linspace(0.0, 100.0, n),
+        slack_m=np.full(n, 1.5),
+        tether_length_m=np.linspace(60.0, 90.0, n),
+        active_zone=zone,
+        phase=phase,
+        terminated=False,
+        termination=None,
+    )
+    m = bm.episode_metrics(log, 0.1)
+    assert m["success"] is True
+    assert m["cycles_per_min"] == pytest.approx(3.0)
+    assert m["altitude_rms_m"] == pytest.approx(3.0)
+    assert m["altitude_max_drop_m"] == pytest.approx(3.0)
+    assert m["tension_p95_n"] == pytest.approx(95.0)
+    assert m["tether_out_max_m"] == pytest.approx(90.0)
+    assert m["roll_rms_deg"] == pytest.approx(30.0)
+    assert m["aileron_within_10deg"] == 1.0
+    assert m["thrust_energy_per_cycle_j"] == pytest.approx(2.0 * 13.0 * 0.1 * n / 6.0)
+    failed = {**m, "success": False, "termination": "crash", "altitude_rms_m": math.nan}
+    s = bm.summarize([m, failed])
+    assert s["success_rate"] == 0.5
+    assert s["altitude_rms_m"] == pytest.approx(3.0)  # nan-ignoring
+    assert s["terminations"] == {"crash": 1}
+
+
+def test_protocol_version_follows_the_suite_content():
+    v = bm.protocol_version()
+    assert v.startswith(bm.PROTOCOL_SEMVER + "+")
+    assert bm.protocol_version(copy.deepcopy(bm.SUITES)) == v
+    changed = copy.deepcopy(bm.SUITES)
+    changed["paper"][0]["groups"][0]["seeds"][0] += 1
+    assert bm.protocol_version(changed) != v
+    windier = copy.deepcopy(bm.SUITES)
+    windier["hard"][0]["groups"][0]["options"]["wind"]["mean_speed_m_s"] = 6.5
+    assert bm.protocol_version(windier) != v
+
+
+def test_suites_are_valid_task_options():
+    from tetherfly.vector import task_config_json
+
+    assert [sc["name"] for sc in bm.SUITES["paper"]] == ["calm", "front", "side", "gusty"]
+    for suite in bm.SUITES.values():
+        for sc in suite:
+            assert sum(len(g["seeds"]) for g in sc["groups"]) == 14
+            for g in sc["groups"]:
+                task_config_json(bm.TASKS["figure-eight"], g["options"])
+
+
+TINY_SUITE = [
+    {
+        "name": "calm-short",
+        "groups": [{"options": {"wind": "calm", "episode_duration_s": 20.0}, "seeds": [0, 1]}],
+    }
+]
+
+
+def test_train_ppo_then_evaluate_pipeline(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    pytest.importorskip("yaml")
+    spec = importlib.util.spec_from_file_location("train", ROOT / "baselines" / "train.py")
+    assert spec is not None and spec.loader is not None
+    train = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(train)
+    args = train.build_parser().parse_args(
+        [
+            "--algo",
+            "ppo",
+            "--env",
+            "tetherfly/FigureEight-v0",
+            "--timesteps",
+            "4096",
+            "--seed",
+            "0",
+            "--log-dir",
+            str(tmp_path / "ppo"),
+            "--no-progress",
+        ]
+    )
+    model_path = train.train(args)
+    assert model_path.exists()
+    assert json.loads((tmp_path / "ppo" / "train.json").read_text())["timesteps"] == 4096
+    results = bm.evaluate(str(model_path), suite=TINY_SUITE, algo="ppo")
+    assert results["total"]["episodes"] == 2
+    assert results["policy"].startswith("ppo:")
+    assert set(results["episodes"][0]) >= {"success", "cycles_per_min", "tension_p95_n"}
+    written = bm.write_results(results, tmp_path / "out" / "results.json")
+    assert all(p.exists() for p in written)
+
+
+def test_evaluate_reference_is_deterministic_on_a_tiny_suite():
+    a = bm.evaluate("reference", suite=TINY_SUITE)
+    b = bm.evaluate("reference", suite=TINY_SUITE)
+    assert a["episodes"] == b["episodes"]
+    assert a["total"]["success_rate"] == 1.0
+
+
+@pytest.mark.slow
+def test_cli_evaluate_reference_paper_suite_succeeds_and_random_is_worse(tmp_path, capsys):
+    start = time.perf_counter()
+    out = tmp_path / "ref" / "results.json"
+    assert (
+        cli_main(["evaluate", "--policy", "reference", "--suite", "paper", "--out", str(out)]) == 0
+    )
+    wall = time.perf_counter() - start
+    assert wall < 60.0
+    text = capsys.readouterr().out
+    assert "total" in text and "calm" in text
+    ref = json.loads(out.read_text())
+    assert ref["protocol"]["version"] == bm.protocol_version()
+    assert ref["total"]["episodes"] == 56
+    assert all(e["success"] for e in ref["episodes"])
+    assert out.with_suffix(".csv").exists() and (out.parent / "results_xy_z.png").exists()
+
+    rnd = bm.evaluate("random", suite="paper")
+    assert rnd["total"]["success_rate"] <= 0.1
+    assert rnd["total"]["altitude_rms_m"] > 2 * ref["total"]["altitude_rms_m"]
+    assert rnd["total"]["cycles_per_min"] < 0.5 * ref["total"]["cycles_per_min"]
+
+
+def _pattern(shape: str, periods: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """An (X, Y) figure-of-eight (Gerono's lemniscate) or oval sampled off its crossing point,
+    with the zone switching at the turn points X = +-30 m."""
+    theta = np.linspace(0.0, 2 * np.pi * periods, 400 * periods + 1) + 1e-3
+    y = 15.0 * np.sin(2 * theta) if shape == "eight" else 10.0 * np.sin(theta)
+    pos = np.c_[30.0 * np.cos(theta), 47.5 + y, np.full(theta.size, 50.0)]
+    zone = np.where(np.floor(theta / np.pi) % 2 == 0, -1, 1).astype(np.int8)
+    return pos, zone
+
+
+def test_crossings_per_cycle_tell_an_eight_from_an_oval():
+    eight, zone = _pattern("eight")
+    oval, _ = _pattern("oval")
+    assert bm.crossings_per_cycle(eight, zone) == pytest.approx(1.0)
+    assert bm.crossings_per_cycle(oval, zone) == 0.0
+    assert math.isnan(bm.crossings_per_cycle(eight, np.ones_like(zone)))
+    square = np.array([[0, 0], [1, 1], [1, 0], [0, 1]], dtype=float)  # a bow tie: one crossing
+    assert bm.self_crossings(square) == 1
