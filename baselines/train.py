@@ -57,6 +57,25 @@ def _policy_kwargs(raw: dict[str, Any] | None) -> dict[str, Any]:
     return kwargs
 
 
+def _progress_callback(total: int) -> Any:
+    """A tqdm progress bar over the timesteps (SB3's own needs ``rich``)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+    from tqdm import tqdm
+
+    class Progress(BaseCallback):
+        def _on_training_start(self) -> None:
+            self.bar = tqdm(total=total, unit="step", desc="train", file=sys.stderr)
+
+        def _on_step(self) -> bool:
+            self.bar.update(self.training_env.num_envs)
+            return True
+
+        def _on_training_end(self) -> None:
+            self.bar.close()
+
+    return Progress()
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--algo", choices=ALGOS, required=True)
@@ -123,11 +142,12 @@ def train(args: argparse.Namespace) -> Path:
             save_vecnormalize=normalize,
         ),
     ]
+    if not args.no_progress:
+        callbacks.append(_progress_callback(timesteps))
     start = time.perf_counter()
     model.learn(
         total_timesteps=timesteps,
         callback=callbacks,
-        progress_bar=not args.no_progress,
         tb_log_name=f"{args.algo}_seed{args.seed}",
     )
     wall_s = time.perf_counter() - start
