@@ -91,7 +91,7 @@ def build_parser() -> argparse.ArgumentParser:
 def train(args: argparse.Namespace) -> Path:
     import stable_baselines3 as sb3
     from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
-    from stable_baselines3.common.vec_env import VecNormalize
+    from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
     import tetherfly  # noqa: F401  (registers the ids)
     from tetherfly.sb3 import make_vec_env
@@ -105,10 +105,12 @@ def train(args: argparse.Namespace) -> Path:
 
     log_dir: Path = args.log_dir
     log_dir.mkdir(parents=True, exist_ok=True)
-    venv = make_vec_env(
+    venv: VecEnv = make_vec_env(
         args.env, n_envs, seed=args.seed, num_threads=args.num_threads, **env_kwargs
     )
-    eval_env = make_vec_env(args.env, 1, seed=args.seed + 10_000, num_threads=1, **env_kwargs)
+    eval_env: VecEnv = make_vec_env(
+        args.env, 1, seed=args.seed + 10_000, num_threads=1, **env_kwargs
+    )
     normalize = bool(hp.get("normalize", False))
     if normalize:
         # EvalCallback copies the training statistics into eval_env before each evaluation.

@@ -620,11 +620,11 @@ def run_group(
         obs = core.obs.copy()
         record(obs)
         done = alive & (core.terminated | core.truncated)
-        for i in np.flatnonzero(done):
-            length[i] = k + 1
-            terminated[i] = bool(core.terminated[i])
-            code = int(core.termination[i])
-            causes[i] = _core.TERMINATION_CAUSES[code] if code >= 0 else None
+        for e in np.flatnonzero(done).tolist():
+            length[e] = k + 1
+            terminated[e] = bool(core.terminated[e])
+            code = int(core.termination[e])
+            causes[e] = _core.TERMINATION_CAUSES[code] if code >= 0 else None
         alive &= ~done
         if on_step is not None:
             on_step()
@@ -637,7 +637,7 @@ def run_group(
     z_ref = 0.5 * (high["target_1_xyz_m"][2] + high["target_2_xyz_m"][2])
     logs = []
     for i in range(n):
-        m = length[i]
+        m = int(length[i])
         logs.append(
             EpisodeLog(
                 t_s=arr["t"][:m, i],
@@ -711,8 +711,6 @@ def evaluate(
                 num_threads,
                 on_step=(lambda: bar.update(1)) if bar is not None else None,
             )
-            if bar is not None:
-                bar.n = min(bar.n, total_steps)
             logs.setdefault(sc["name"], []).extend(group_logs)
             for lg in group_logs:
                 m = episode_metrics(lg, float(cfg["decision_period_s"]))
