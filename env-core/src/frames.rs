@@ -10,7 +10,7 @@
 //!   eq. 4 requires. The ground station sits at the origin.
 //! - `q_ned_from_body` rotates body-frame vectors into NED: `v_ned = q * v_body`.
 
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use std::f64::consts::PI;
 
 pub type Vec3 = Vector3<f64>;
@@ -55,6 +55,29 @@ pub fn euler_rates_from_body_rates(roll_rad: f64, pitch_rad: f64, omega_body_rad
         q * c_phi - r * s_phi,
         (q * s_phi + r * c_phi) / c_th,
     )
+}
+
+/// Below this half rotation angle (rad) the quaternion exponential uses its Taylor series: the
+/// first omitted terms are below 1e-20 there.
+const SERIES_HALF_ANGLE_RAD: f64 = 1e-2;
+
+/// The unit quaternion of the rotation vector `v` (axis times angle, rad): exp(v / 2). The
+/// integrator's rotation per step is a few milliradians, where the series is exact to machine
+/// precision and saves the sin/cos pair of `UnitQuaternion::from_scaled_axis`.
+#[inline]
+pub fn quat_from_rotation_vector(v: &Vec3) -> Quat {
+    let half = 0.5 * v.norm();
+    if half >= SERIES_HALF_ANGLE_RAD {
+        return Quat::from_scaled_axis(*v);
+    }
+    let h2 = half * half;
+    // cos(h) and sin(h) / h to the h^8 and h^6 terms (Horner, multiplications only).
+    let w = 1.0
+        - h2 * 0.5
+            * (1.0 - h2 * (1.0 / 12.0) * (1.0 - h2 * (1.0 / 30.0) * (1.0 - h2 * (1.0 / 56.0))));
+    let sinc = 1.0 - h2 * (1.0 / 6.0) * (1.0 - h2 * (1.0 / 20.0) * (1.0 - h2 * (1.0 / 42.0)));
+    let xyz = v * (0.5 * sinc);
+    Quat::new_unchecked(Quaternion::new(w, xyz.x, xyz.y, xyz.z))
 }
 
 /// Wraps an angle to [-pi, pi).
@@ -123,6 +146,20 @@ mod tests {
         let v = Vec3::new(1.0, 2.0, 3.0);
         assert!(close(&xyz_from_ned(&v), &Vec3::new(1.0, 2.0, -3.0)));
         assert!(close(&ned_from_xyz(&xyz_from_ned(&v)), &v));
+    }
+
+    #[test]
+    fn rotation_vector_series_matches_the_exact_exponential() {
+        for &scale in &[0.0, 1e-9, 1e-4, 3e-3, 0.0199, 0.0201, 0.5, 3.0] {
+            let v = Vec3::new(0.3, -0.8, 0.52).normalize() * scale;
+            let ours = quat_from_rotation_vector(&v);
+            let exact = Quat::from_scaled_axis(v);
+            assert!(
+                (ours.coords - exact.coords).norm() < 1e-16,
+                "angle {scale}: {ours:?} vs {exact:?}"
+            );
+            assert!((ours.coords.norm() - 1.0).abs() < 1e-15);
+        }
     }
 
     #[test]

@@ -167,8 +167,9 @@ pub trait TetherModel {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ElasticTether {
     p: TetherParams,
-    /// The last tension, the warm start of the catenary solve (N).
-    last_tension_n: f64,
+    /// The quasi-static catenary tensions (without damping) of the last two steps, newest
+    /// first, the warm start of the next solve (N); 0 for a step without the sag term.
+    last_roots_n: [f64; 2],
 }
 
 impl ElasticTether {
@@ -176,7 +177,7 @@ impl ElasticTether {
         p.validate()?;
         Ok(Self {
             p: p.clone(),
-            last_tension_n: 0.0,
+            last_roots_n: [0.0; 2],
         })
     }
 
@@ -193,25 +194,32 @@ impl ElasticTether {
     /// g(T) = L_u (1 + T / EA) - L_geo - c / T^2 with c = q^2 d^3 / 24 (see the module docs).
     /// g is increasing and concave, so Newton converges from either side: from the left
     /// monotonically, from the right its first step lands left of the root (the tangent lies
-    /// above a concave function). Warm-started at the last tension it takes one to three
-    /// iterations per step; a step is never allowed to go below a tenth of the iterate.
+    /// above a concave function); a step is never allowed to go below a tenth of the iterate.
+    /// Newton's error obeys e' = g'' / (2 g') e^2 with |g'' / 2 g'| <= 1.5 / T here, so once a
+    /// step is below 1e-6 of T the root is known to 1.5e-12 of T: the stopping rule. Started
+    /// from the linear extrapolation of the last two roots (the tension is smooth at 1 ms), one
+    /// iteration usually meets it.
     fn catenary_tension_n(&self, unwound_m: f64, geo_m: f64, sag_c: f64) -> f64 {
-        let ea = self.p.axial_stiffness_n;
+        let inv_ea = 1.0 / self.p.axial_stiffness_n;
         let slack = unwound_m - geo_m;
-        let mut t = if self.last_tension_n > 0.0 {
-            self.last_tension_n
+        let [last, before] = self.last_roots_n;
+        let mut t = if last > 0.0 && before > 0.0 {
+            (2.0 * last - before).max(0.5 * last)
+        } else if last > 0.0 {
+            last
         } else if slack > 0.0 {
             // The inextensible sag tension: the root when EA is infinite.
             (sag_c / slack).sqrt()
         } else {
-            ea * -slack / unwound_m + 1e-6
+            -slack / (unwound_m * inv_ea) + 1e-6
         };
         for _ in 0..50 {
-            let inv_t2 = 1.0 / (t * t);
-            let g = unwound_m * (1.0 + t / ea) - geo_m - sag_c * inv_t2;
-            let slope = unwound_m / ea + 2.0 * sag_c * inv_t2 / t;
+            let inv_t = 1.0 / t;
+            let sag_inv_t2 = sag_c * inv_t * inv_t;
+            let g = unwound_m * (1.0 + t * inv_ea) - geo_m - sag_inv_t2;
+            let slope = unwound_m * inv_ea + 2.0 * sag_inv_t2 * inv_t;
             let next = (t - g / slope).max(0.1 * t);
-            let converged = (next - t).abs() <= 1e-9 * t;
+            let converged = (next - t).abs() <= 1e-6 * t;
             t = next;
             if converged {
                 break;
@@ -257,16 +265,19 @@ impl TetherModel for ElasticTether {
         let elastic_rate = p.unit_damping_n_s * (geo_rate - e.unwound_rate_m_s) / unwound;
         let tension = if sag_c > 0.0 {
             let t = self.catenary_tension_n(unwound, geo, sag_c);
+            self.last_roots_n = [t, self.last_roots_n[0]];
             // Damping acts on the elastic share of the line's compliance only.
             let elastic_share = (unwound / p.axial_stiffness_n)
                 / (unwound / p.axial_stiffness_n + 2.0 * sag_c / (t * t * t));
             (t + elastic_share * elastic_rate).max(0.0)
-        } else if stretch > 0.0 {
-            (p.axial_stiffness_n * stretch / unwound + elastic_rate).max(0.0)
         } else {
-            0.0
+            self.last_roots_n = [0.0; 2];
+            if stretch > 0.0 {
+                (p.axial_stiffness_n * stretch / unwound + elastic_rate).max(0.0)
+            } else {
+                0.0
+            }
         };
-        self.last_tension_n = tension;
         let weight = weight_per_m * (0.5 * line_length);
         let drag = v_perp
             * (0.125

@@ -16,6 +16,8 @@ use crate::frames::Vec3;
 pub struct AeroModel {
     p: AircraftParams,
     induced_drag_k: f64,
+    /// k = exp(-M alpha_0) of the stall blend.
+    stall_k: f64,
 }
 
 /// Aerodynamic state and loads at one instant.
@@ -48,19 +50,20 @@ impl AeroModel {
         Self {
             p: p.clone(),
             induced_drag_k: 1.0 / (std::f64::consts::PI * p.aero.oswald_efficiency * aspect_ratio),
+            stall_k: (-p.aero.stall_sharpness * p.aero.stall_alpha_rad).exp(),
         }
     }
 
-    /// Beard & McLain's stall blend sigma(alpha).
+    /// Beard & McLain's stall blend sigma(alpha) = (1 + e1 + e2) / ((1 + e1)(1 + e2)) with
+    /// e1 = exp(-M (alpha - alpha_0)) and e2 = exp(M (alpha + alpha_0)). Since e1 e2 = 1 / k^2
+    /// with k = exp(-M alpha_0), it equals 1 - 1 / (1 + k^2 + 2 k cosh(M alpha)): one
+    /// transcendental per call (this runs every step) and no inf / inf far past stall (cosh
+    /// overflows to inf, and sigma to exactly 1).
     #[inline]
     pub fn stall_blend(&self, alpha_rad: f64) -> f64 {
-        let c = &self.p.aero;
-        let (m, a0) = (c.stall_sharpness, c.stall_alpha_rad);
-        // Written with the two exponentials bounded to avoid inf/inf far past stall.
-        let e1 = (-m * (alpha_rad - a0)).clamp(-700.0, 700.0).exp();
-        let e2 = (m * (alpha_rad + a0)).clamp(-700.0, 700.0).exp();
-        let s = (1.0 + e1 + e2) / ((1.0 + e1) * (1.0 + e2));
-        s.clamp(0.0, 1.0)
+        let k = self.stall_k;
+        let cosh = (self.p.aero.stall_sharpness * alpha_rad).cosh();
+        1.0 - 1.0 / (1.0 + k * k + 2.0 * k * cosh)
     }
 
     /// Static lift coefficient CL(alpha) (no rate or elevator terms).
@@ -88,6 +91,14 @@ impl AeroModel {
             return AeroLoads::default();
         }
         let alpha = v_air_body_m_s.z.atan2(v_air_body_m_s.x);
+        // sin and cos of alpha straight from the velocity (alpha is the angle of (u, w)).
+        let v_xz =
+            (v_air_body_m_s.x * v_air_body_m_s.x + v_air_body_m_s.z * v_air_body_m_s.z).sqrt();
+        let (sa, ca) = if v_xz > 0.0 {
+            (v_air_body_m_s.z / v_xz, v_air_body_m_s.x / v_xz)
+        } else {
+            (0.0, 1.0)
+        };
         let beta = (v_air_body_m_s.y / v).clamp(-1.0, 1.0).asin();
         let (p, q, r) = (omega_body_rad_s.x, omega_body_rad_s.y, omega_body_rad_s.z);
         let qbar_s = 0.5 * a.air_density_kg_m3 * v * v * a.wing_area_m2;
@@ -97,7 +108,6 @@ impl AeroModel {
         let (b, cbar) = (a.span_m, a.chord_m);
 
         let sigma = self.stall_blend(alpha);
-        let (sa, ca) = alpha.sin_cos();
         let cl_att = c.cl0 + c.cl_alpha * alpha;
         let cl_static = (1.0 - sigma) * cl_att + sigma * 2.0 * alpha.signum() * sa * sa * ca;
         let cd = c.cd0
@@ -215,5 +225,38 @@ mod tests {
         assert_eq!(l, AeroLoads::default());
         let far = model().loads(&Vec3::new(-3.0, 0.0, 40.0), &Vec3::zeros(), 0.0, 0.0);
         assert!(far.force_body_n.iter().all(|v| v.is_finite()) && far.stall_blend > 0.99);
+    }
+
+    #[test]
+    fn stall_blend_equals_beards_two_exponential_form() {
+        // The one-cosh form against the textbook formula, across attached flow, stall and the
+        // post-stall range, for the default and a sharper, later stall.
+        for (m_sharp, a0) in [(50.0, 0.23), (200.0, 0.3), (5.0, 0.1)] {
+            let mut p = AircraftParams::default();
+            p.aero.stall_sharpness = m_sharp;
+            p.aero.stall_alpha_rad = a0;
+            let model = AeroModel::new(&p);
+            for i in -300..=300 {
+                let alpha = f64::from(i) * 0.01;
+                let e1 = (-m_sharp * (alpha - a0)).exp();
+                let e2 = (m_sharp * (alpha + a0)).exp();
+                let beard = (1.0 + e1 + e2) / ((1.0 + e1) * (1.0 + e2));
+                let ours = model.stall_blend(alpha);
+                if beard.is_finite() {
+                    assert!(
+                        (ours - beard).abs() < 1e-12,
+                        "M {m_sharp} alpha {alpha}: {ours} vs {beard}"
+                    );
+                }
+                assert!(
+                    (0.0..=1.0).contains(&ours),
+                    "M {m_sharp} alpha {alpha}: {ours}"
+                );
+            }
+            if m_sharp * a0 > 5.0 {
+                // A sharp blend is half-way at the stall angle.
+                assert!((model.stall_blend(a0) - 0.5).abs() < 0.01, "M {m_sharp}");
+            }
+        }
     }
 }

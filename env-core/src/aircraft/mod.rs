@@ -13,7 +13,7 @@ pub use simplified::{SimplifiedAircraft, SimplifiedParams, SimplifiedState};
 
 use crate::controller::ControlInputs;
 use crate::error::ParamError;
-use crate::frames::{G_M_S2, Quat, Vec3};
+use crate::frames::{G_M_S2, Quat, Vec3, quat_from_rotation_vector};
 use actuators::{Propulsion, Servo};
 use aero::{AeroLoads, AeroModel};
 use nalgebra::Matrix3;
@@ -158,7 +158,7 @@ impl SixDofAircraft {
         s.velocity_ned_m_s += accel_ned * dt_s;
         s.omega_body_rad_s += omega_dot * dt_s;
         s.position_ned_m += s.velocity_ned_m_s * dt_s;
-        s.q_ned_from_body *= Quat::from_scaled_axis(s.omega_body_rad_s * dt_s);
+        s.q_ned_from_body *= quat_from_rotation_vector(&(s.omega_body_rad_s * dt_s));
         // Renormalise to keep |q| = 1 to machine precision over millions of steps.
         s.q_ned_from_body.renormalize_fast();
         self.specific_force_body_m_s2 = s
