@@ -8,16 +8,19 @@ over the sub-envs) of ``tetherfly/FigureEight-v0`` (6-DOF, random wind, 0.1 s de
 - ``sb3-vecenv``: ``tetherfly.sb3.TetherflyVecEnv`` (without VecMonitor);
 - ``gym-sync``: gymnasium's ``SyncVectorEnv`` over ``gym.make`` single envs, for comparison;
 
-for N in {1, 16, 256, 1024} sub-envs and 1 or 2 threads, with each Python path's ratio to the
-core. Then a short PPO run on ``tetherfly.sb3.make_vec_env`` reports the env's share of PPO's
-wall time. Actions are constant (level flight), so episodes rarely end: the figures are the
-stepping cost, resets excluded.
+for N in {1, 16, 64, 256, 1024} sub-envs and 1 or 2 threads, with each Python path's ratio to
+the core. Actions are constant (level flight), so episodes rarely end: the figures are the
+stepping cost, resets excluded. Then short PPO runs on ``tetherfly.sb3.make_vec_env`` (8 envs)
+report the env's share of PPO's wall time, with SB3's default PPO settings and with the
+project's own (``baselines/hyperparams/ppo.yml``); ``--memory-steps`` steps the Gymnasium vector
+env with random actions (so with many resets) and reports its resident memory along the way.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import resource
 import time
 from collections.abc import Callable
 from typing import Any
@@ -108,8 +111,29 @@ def throughput(
     return rows
 
 
-def ppo_env_share(total_timesteps: int = 8192, n_envs: int = 8) -> dict[str, float]:
-    """Wall time of a short PPO run (MlpPolicy, CPU) and the share spent in the env."""
+#: The PPO settings of the env-share runs: SB3's defaults (n_steps 2048, batch 64, 10 epochs)
+#: and the project's training settings for FigureEight (baselines/hyperparams/ppo.yml, tested to
+#: agree), both on 8 envs. More SGD per sample lowers the env's share.
+PPO_SETTINGS: dict[str, dict[str, Any]] = {
+    "sb3-defaults": {},
+    "baselines-ppo.yml": {
+        "n_steps": 256,
+        "batch_size": 256,
+        "n_epochs": 5,
+        "gamma": 0.99,
+        "gae_lambda": 0.95,
+        "learning_rate": 3.0e-4,
+        "clip_range": 0.2,
+        "ent_coef": 0.0,
+    },
+}
+
+
+def ppo_env_share(
+    total_timesteps: int = 16384, n_envs: int = 8, **ppo_kwargs: Any
+) -> dict[str, float]:
+    """Wall time of a short PPO run (MlpPolicy, CPU) and the share spent in the env
+    (``reset`` and ``step_wait``, VecMonitor included). ``ppo_kwargs`` go to ``PPO``."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecEnvWrapper
 
@@ -135,7 +159,7 @@ def ppo_env_share(total_timesteps: int = 8192, n_envs: int = 8) -> dict[str, flo
             return out
 
     venv = _Timed(make_vec_env(FIGURE_EIGHT_ID, n_envs, seed=0))
-    model = PPO("MlpPolicy", venv, n_steps=512, batch_size=256, seed=0, device="cpu", verbose=0)
+    model = PPO("MlpPolicy", venv, seed=0, device="cpu", verbose=0, **ppo_kwargs)
     start = time.perf_counter()
     model.learn(total_timesteps=total_timesteps)
     wall_s = time.perf_counter() - start
@@ -147,12 +171,65 @@ def ppo_env_share(total_timesteps: int = 8192, n_envs: int = 8) -> dict[str, flo
     }
 
 
+def resident_memory_mib() -> float:
+    """This process's resident set size (MiB): VmRSS on Linux, else the peak from getrusage."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    # ru_maxrss is in KiB on Linux and bytes on macOS; only the peak is available there.
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / (1024.0 * 1024.0) if peak > 1 << 32 else peak / 1024.0
+
+
+def memory_profile(
+    total_steps: int, num_envs: int = 256, threads: int = 2, samples: int = 10, seed: int = 0
+) -> list[dict[str, float]]:
+    """Resident memory while the Gymnasium vector env steps ``total_steps`` env steps (summed
+    over the sub-envs) with uniform random actions, which end episodes often and so exercise
+    the autoreset path: one row at the start (after the first step) and ``samples`` more."""
+    vec = FigureEightVectorEnv(num_envs=num_envs, num_threads=threads)
+    vec.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    actions = rng.uniform(-1.0, 1.0, size=(64, num_envs, 3)).astype(np.float32)
+    calls = max(1, total_steps // num_envs)
+    marks = {max(1, round(calls * k / samples)) for k in range(1, samples + 1)}
+    rows: list[dict[str, float]] = []
+    episodes = 0
+    start = time.perf_counter()
+    for call in range(1, calls + 1):
+        _, _, terminated, truncated, _ = vec.step(actions[call % len(actions)])
+        episodes += int(np.count_nonzero(terminated | truncated))
+        if call == 1 or call in marks:
+            rows.append(
+                {
+                    "steps": float(call * num_envs),
+                    "episodes": float(episodes),
+                    "rss_mib": resident_memory_mib(),
+                    "wall_s": time.perf_counter() - start,
+                }
+            )
+    vec.close()
+    return rows
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="tetherfly bench", description=__doc__.split("\n")[0])
-    parser.add_argument("--sizes", type=int, nargs="+", default=[1, 16, 256, 1024])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[1, 16, 64, 256, 1024])
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--steps", type=int, default=STEPS_PER_CONFIG, help="env steps per row")
-    parser.add_argument("--ppo-timesteps", type=int, default=8192, help="0 skips the PPO run")
+    parser.add_argument(
+        "--ppo-timesteps", type=int, default=16384, help="steps of each PPO run; 0 skips them"
+    )
+    parser.add_argument(
+        "--memory-steps",
+        type=int,
+        default=0,
+        help="env steps of the memory profile (256 envs, 2 threads; docs use 10000000); 0 skips",
+    )
     args = parser.parse_args(argv)
 
     print(f"{'N':>5} {'thr':>3} {'path':<11} {'steps/s':>10} {'RTF':>8} {'vs core':>8}")
@@ -163,15 +240,28 @@ def main(argv: list[str] | None = None) -> None:
             flush=True,
         )
     if args.ppo_timesteps > 0:
-        try:
-            ppo = ppo_env_share(args.ppo_timesteps)
-        except ImportError:
-            print("PPO run skipped: stable-baselines3 is not installed")
-        else:
+        for name, settings in PPO_SETTINGS.items():
+            try:
+                ppo = ppo_env_share(args.ppo_timesteps, **settings)
+            except ImportError:
+                print("PPO runs skipped: stable-baselines3 is not installed")
+                break
             print(
-                f"PPO ({ppo['timesteps']:.0f} steps, 8 envs): {ppo['wall_s']:.1f} s wall, "
-                f"env {ppo['env_s']:.1f} s = {100 * ppo['env_share']:.1f} % (target <= 10 %)"
+                f"PPO {name} ({ppo['timesteps']:.0f} steps, 8 envs): {ppo['wall_s']:.1f} s wall, "
+                f"env {ppo['env_s']:.2f} s = {100 * ppo['env_share']:.1f} % (target <= 10 %)",
+                flush=True,
             )
+    if args.memory_steps > 0:
+        print(f"{'steps':>10} {'episodes':>9} {'RSS MiB':>8} {'wall s':>7}")
+        rows = memory_profile(args.memory_steps)
+        for r in rows:
+            print(
+                f"{r['steps']:>10.0f} {r['episodes']:>9.0f} {r['rss_mib']:>8.1f} "
+                f"{r['wall_s']:>7.1f}",
+                flush=True,
+            )
+        growth_mib = rows[-1]["rss_mib"] - rows[0]["rss_mib"]
+        print(f"RSS growth after the first step: {growth_mib:+.1f} MiB")
 
 
 if __name__ == "__main__":
