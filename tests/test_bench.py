@@ -15,10 +15,8 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_bench_prints_a_row_per_path_and_the_memory_profile(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    bench.main(
-        ["--sizes", "3", "--threads", "1", "--steps", "12", "--ppo-timesteps", "0"]
-        + ["--memory-steps", "600"]
-    )
+    args = "--sizes 3 --threads 1 --steps 12 --ppo-timesteps 0 --memory-steps 600"
+    bench.main(args.split())
     out = capsys.readouterr().out
     rows = [line.split() for line in out.splitlines() if line.strip().startswith("3 ")]
     paths = {r[2] for r in rows}

@@ -211,3 +211,20 @@ def test_ppo_trains_on_the_sb3_vec_env() -> None:
     model = PPO("MlpPolicy", venv, n_steps=256, batch_size=256, n_epochs=2, seed=0, device="cpu")
     model.learn(total_timesteps=4096)
     assert model.num_timesteps >= 4096
+
+
+@pytest.mark.slow
+def test_sac_trains_on_the_sb3_vec_env() -> None:
+    """SAC (off-policy, several envs per step) runs on the same VecEnv without adapter code;
+    VecMonitor records the episodes that ended."""
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import SAC
+
+    from tetherfly.sb3 import make_vec_env
+
+    venv = make_vec_env("tetherfly/FigureEight-v0", 4, seed=0, plant="simplified")
+    model = SAC("MlpPolicy", venv, learning_starts=200, batch_size=64, seed=0, device="cpu")
+    model.learn(total_timesteps=1200)
+    assert model.num_timesteps >= 1200
+    assert model.replay_buffer.size() * 4 >= 1200
+    assert len(model.ep_info_buffer) > 0, "no episode ended in 300 steps per env"
