@@ -490,7 +490,8 @@ def make_policy(
 ) -> tuple[BatchPolicy | None, str]:
     """``(batched policy, label)``; ``None`` means the batch's reference policy. ``policy``:
     ``"reference"``, ``"random"`` (uniform actions, seeded), a path of an SB3 model zip (a
-    ``<stem>_vecnormalize.pkl`` next to it normalises the observations), an SB3 model, or a
+    ``<stem>_vecnormalize.pkl`` next to it normalises the observations), an RLlib checkpoint
+    directory (or ``algo="rllib"``; ``tetherfly.rllib.load_policy``), an SB3 model, or a
     callable ``BatchPolicy``."""
     if isinstance(policy, str) and policy == "reference":
         return None, "reference"
@@ -502,6 +503,10 @@ def make_policy(
 
         return rand, "random"
     if isinstance(policy, (str, Path)):
+        from tetherfly import rllib
+
+        if algo == "rllib" or rllib.is_checkpoint(policy):
+            return rllib.load_policy(policy)
         return _sb3_policy(policy, algo)
     if hasattr(policy, "predict") and hasattr(policy, "observation_space"):
         model = policy

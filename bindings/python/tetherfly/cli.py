@@ -107,10 +107,15 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument(
         "--policy",
         default="reference",
-        help="'reference', 'random' or the path of a Stable-Baselines3 model zip "
-        "(default: reference)",
+        help="'reference', 'random', the path of a Stable-Baselines3 model zip or of an RLlib "
+        "checkpoint directory (baselines/train_rllib.py) (default: reference)",
     )
-    ev.add_argument("--algo", choices=("ppo", "sac"), default=None, help="algorithm of the model")
+    ev.add_argument(
+        "--algo",
+        choices=("ppo", "sac", "rllib"),
+        default=None,
+        help="algorithm of the model (default: from the file; rllib: an RLlib checkpoint)",
+    )
     ev.add_argument("--suite", default="paper", help="suite: paper or hard (default: paper)")
     ev.add_argument(
         "--task",
@@ -132,26 +137,30 @@ def build_parser() -> argparse.ArgumentParser:
 
 def evaluate(args: argparse.Namespace) -> int:
     from tetherfly import benchmark
+    from tetherfly.rllib import MissingExtraError
 
     if args.suite not in benchmark.SUITES:
         raise UserError(f"unknown suite {args.suite!r}; allowed: {', '.join(benchmark.SUITES)}")
     if args.policy not in ("reference", "random") and not Path(args.policy).exists():
-        raise UserError(f"no such model file: {args.policy}")
+        raise UserError(f"no such model file or checkpoint: {args.policy}")
     name = Path(args.policy).stem if args.policy not in ("reference", "random") else args.policy
     out = (
         args.out
         if args.out is not None
         else Path("runs") / f"eval-{name}-{args.suite}" / ("results.json")
     )
-    results = benchmark.evaluate(
-        args.policy,
-        suite=args.suite,
-        task=args.task,
-        algo=args.algo,
-        num_threads=args.threads,
-        progress=sys.stderr.isatty(),
-        keep_logs=not args.no_figures,
-    )
+    try:
+        results = benchmark.evaluate(
+            args.policy,
+            suite=args.suite,
+            task=args.task,
+            algo=args.algo,
+            num_threads=args.threads,
+            progress=sys.stderr.isatty(),
+            keep_logs=not args.no_figures,
+        )
+    except MissingExtraError as err:
+        raise UserError(str(err)) from err
     try:
         written = benchmark.write_results(results, out)
         if not args.no_figures:
