@@ -4,11 +4,11 @@ PY ?= python3
 .PHONY: install test lint ci fly
 
 install:
-	$(PY) -m pip install ".[test]"
+	$(PY) -m pip install ".[test,rllib]"
 
 # The README's test command, as one line.
 test:
-	$(PY) -m pip install ".[test]" && cargo test --workspace && $(PY) -m pytest
+	$(PY) -m pip install ".[test,rllib]" && cargo test --workspace && $(PY) -m pytest
 
 lint:
 	cargo fmt --all -- --check

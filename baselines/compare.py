@@ -39,8 +39,10 @@ def markdown(suite: str, results: dict[str, dict]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("models", nargs="+", type=Path, help="SB3 model zips")
-    p.add_argument("--algo", choices=("ppo", "sac"), default=None)
+    p.add_argument(
+        "models", nargs="+", type=Path, help="SB3 model zips or RLlib checkpoint directories"
+    )
+    p.add_argument("--algo", choices=("ppo", "sac", "rllib"), default=None)
     p.add_argument("--suite", action="append", default=None, help="repeatable (default: both)")
     p.add_argument("--task", default="figure-eight", choices=tuple(bm.TASKS))
     p.add_argument("--random", action="store_true", help="add a uniform random policy")

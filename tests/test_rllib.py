@@ -98,6 +98,15 @@ def test_env_creator_builds_the_native_batch_with_disjoint_runner_seeds() -> Non
         native.close()
 
 
+def test_evaluate_rejects_a_directory_that_is_no_rllib_checkpoint(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(ParameterError, match="not an RLlib algorithm checkpoint"):
+        bm.make_policy(str(tmp_path), algo="rllib")
+    assert cli_main(["evaluate", "--policy", str(tmp_path), "--algo", "rllib"]) == 2
+    assert "not an RLlib algorithm checkpoint" in capsys.readouterr().err
+
+
 @needs_ray
 def test_ppo_config_validates_env_config_on_the_driver() -> None:
     with pytest.raises(ParameterError) as from_gym:

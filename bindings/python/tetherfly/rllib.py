@@ -14,7 +14,7 @@ environments: ``gym_env_vectorize_mode="vector_entry_point"``, NEXT_STEP autores
 
 ``env_config`` holds the task options of ``gym.make`` (validated on the driver by
 :func:`validate_env_config`, with ``gym.make``'s error) plus ``num_threads``, the Rust thread
-pool of each runner (:func:`ppo_config` sets it to ``num_cpus_per_env_runner``).
+pool of each runner (:func:`ppo_config` sets it to ``num_cpus_per_env_runner`` unless given).
 
 Seeds: RLlib resets env runner w (1..K; 0 is the driver's local runner) once, with the seed
 ``config.seed + w`` (``EnvRunner.__init__``; evaluation runners add 10**6), and lets later
@@ -36,7 +36,7 @@ from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium.vector import VectorEnv, VectorWrapper
+from gymnasium.vector import AutoresetMode, VectorEnv, VectorWrapper
 
 from tetherfly._core import ParameterError
 from tetherfly.benchmark import BatchPolicy
@@ -88,7 +88,9 @@ def split_env_config(env_config: dict[str, Any] | None) -> tuple[dict[str, Any],
             raise ParameterError(f"env_config: {key!r} cannot be set ({why})")
     runner = {k: config.pop(k) for k in RUNNER_KEYS if k in config}
     threads = runner.get("num_threads")
-    if threads is not None and (not isinstance(threads, int) or threads < 1):
+    if threads is not None and (
+        not isinstance(threads, int) or isinstance(threads, bool) or threads < 1
+    ):
         raise ParameterError(f"env_config: num_threads must be a positive int, got {threads!r}")
     return config, runner
 
@@ -124,9 +126,8 @@ class RunnerSeeds(VectorWrapper):
 def make_env(env_id: str, env_config: dict[str, Any]) -> VectorEnv:
     """The env creator registered with Ray: the native vector env of ``env_id`` with
     ``env_config["num_envs"]`` sub-envs (RLlib adds the key), built by ``gym.make_vec`` (so the
-    registered time limit applies, as in ``gym.make``) in NEXT_STEP autoreset mode."""
-    import tetherfly  # noqa: F401  (registers the gymnasium ids in a fresh worker process)
-
+    registered time limit applies, as in ``gym.make``) in NEXT_STEP autoreset mode. (Unpickling
+    it in a worker imports ``tetherfly``, which registers the gymnasium ids there.)"""
     config = dict(env_config)
     num_envs = int(config.pop("num_envs", 1))
     options, runner = split_env_config(config)
@@ -134,7 +135,7 @@ def make_env(env_id: str, env_config: dict[str, Any]) -> VectorEnv:
         env_id,
         num_envs=num_envs,
         vectorization_mode="vector_entry_point",
-        autoreset_mode="NextStep",
+        autoreset_mode=AutoresetMode.NEXT_STEP,
         **runner,
         **options,
     )
@@ -216,28 +217,28 @@ def is_checkpoint(path: str | Path) -> bool:
 
 
 def module_path(checkpoint: str | Path) -> Path:
-    """The RLModule inside an algorithm checkpoint (the learner's ``default_policy``), or the
-    checkpoint itself if it is an RLModule checkpoint."""
-    path = Path(checkpoint)
-    inner = path / "learner_group" / "learner" / "rl_module" / "default_policy"
-    return inner if inner.is_dir() else path
+    """The RLModule inside an algorithm checkpoint: the learner's ``default_policy``."""
+    return Path(checkpoint) / "learner_group" / "learner" / "rl_module" / "default_policy"
 
 
 def load_policy(checkpoint: str | Path) -> tuple[BatchPolicy, str]:
-    """``(batched policy, label)`` of an RLlib checkpoint (an algorithm checkpoint of
-    :func:`ppo_config`, or its RLModule), for ``tetherfly.benchmark``: the deterministic action
+    """``(batched policy, label)`` of an RLlib algorithm checkpoint (``save_to_path`` of an
+    algorithm of :func:`ppo_config`), for ``tetherfly.benchmark``: the deterministic action
     (the mean of PPO's Gaussian) of the module's inference pass, on the observation entries the
     module was trained on (the benchmark observes the ground station too; the policy sees the
     first ones, as for SB3 models). The configuration of :func:`ppo_config` has no observation
     connectors, so the raw observation is the module's input."""
+    path = Path(checkpoint)
+    if not is_checkpoint(path) or not module_path(path).is_dir():
+        raise ParameterError(
+            f"policy: {str(path)!r} is not an RLlib algorithm checkpoint (expected "
+            f"{CHECKPOINT_MARKER} and learner_group/learner/rl_module/default_policy in it)"
+        )
     _require_ray()
     import torch
     from ray.rllib.core.columns import Columns
     from ray.rllib.core.rl_module.rl_module import RLModule
 
-    path = Path(checkpoint)
-    if not is_checkpoint(path):
-        raise ParameterError(f"policy: {str(path)!r} is not an RLlib checkpoint directory")
     module = RLModule.from_checkpoint(module_path(path))
     module.eval()
     obs_dim = int(module.observation_space.shape[0])
