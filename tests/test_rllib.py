@@ -1,7 +1,7 @@
-"""Ray RLlib on the native vector env (tetherfly.rllib, baselines/train_rllib.py): env_config
-validation on the driver, the env creator and its seeds, PPO training on a local Ray instance
-with 2 env runners, sampled episodes replayed in the native env, checkpoint, restore and
-evaluation through ``tetherfly evaluate``."""
+"""Ray RLlib on the native vector env (tetherfly.rllib): env_config validation on the driver,
+the env creator and its seeds, PPO training on a local Ray instance with 2 env runners, sampled
+episodes replayed in the native env, checkpoint, restore and evaluation through
+``tetherfly evaluate`` (baselines/train_rllib.py: test_train_rllib.py)."""
 
 from __future__ import annotations
 
@@ -136,7 +136,7 @@ def trained(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Any]
 
     Ray gets 4 logical CPUs on this 2-core machine: 2 runners (1 CPU each) for this algorithm
     and 2 for the one restored from its checkpoint; the learner runs in the test process,
-    outside Ray's accounting. The runners mostly wait on each other, so sharing is fine."""
+    outside Ray's accounting. The two algorithms never sample at the same time."""
     if not HAVE_RAY:
         pytest.skip('Ray RLlib is not installed (pip install ".[test,rllib]")')
     import ray
