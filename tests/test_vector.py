@@ -114,6 +114,19 @@ def test_vector_env_spaces_masks_and_render() -> None:
     single.close()
 
 
+def test_reset_takes_one_seed_per_sub_env() -> None:
+    seeds = [11, None, 5]
+    vec = make_vec(tetherfly.FIGURE_EIGHT_ID, 3, num_threads=1, **QUICK)
+    obs, _ = vec.reset(seed=seeds)
+    for i in (0, 2):
+        single = gym.make(tetherfly.FIGURE_EIGHT_ID, **QUICK)
+        np.testing.assert_array_equal(obs[i], single.reset(seed=seeds[i])[0])
+        single.close()
+    with pytest.raises(ValueError, match="expected 3 seeds"):
+        vec.reset(seed=[1, 2])
+    vec.close()
+
+
 def test_vector_env_pickles_and_reference_policy_accepts_it() -> None:
     vec = make_vec(tetherfly.FIGURE_EIGHT_ID, 2, plant="simplified", wind="calm")
     copy = pickle.loads(pickle.dumps(vec))

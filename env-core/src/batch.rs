@@ -31,7 +31,10 @@
 //! assert!(buf.rewards.iter().all(|r| r.is_finite()));
 //! ```
 
-use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, PoisonError};
+use std::time::Instant;
+
 use thiserror::Error;
 
 use crate::controller::HighLevelState;
@@ -45,10 +48,11 @@ use crate::task::{
 pub const NUM_REWARD_TERMS: usize = REWARD_TERM_NAMES.len();
 
 /// Below this many 50 Hz control ticks per batch call (sub-envs x ticks per decision) the batch
-/// steps serially. Measured on the reference machine (2 cores, FigureEight 6-DOF, 0.1 s
-/// decisions = 5 ticks, about 80 us per env step): 2 threads against 1 gave 0.84x at 2 envs,
-/// 0.52x at 4, 1.56x at 8 and 1.81x at 16 (waking the pool's workers costs about as much as a
-/// few env steps), so the crossover lies between 20 and 40 ticks (docs/performance.md).
+/// steps serially. Measured on the reference machine (a 2-core VM; FigureEight 6-DOF, 0.1 s
+/// decisions = 5 ticks, about 35 us per env step) with 200 us of other work between calls, as
+/// in an RL loop, so that the worker sleeps between calls: 2 threads against 1 gave 0.51x at 2
+/// envs, 0.71x at 4, 1.45x at 8 and 1.3-2.0x from 12 on (waking a sleeping worker costs
+/// 50-150 us there); back to back, 1.36x at 2 envs and 1.58x at 8 (docs/performance.md).
 pub const SERIAL_TICKS_THRESHOLD: u64 = 40;
 
 /// Below this many observations [`BatchEnv::predict_reference`] runs serially: one policy
@@ -138,7 +142,16 @@ fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), Batc
     }
 }
 
-/// A dedicated rayon pool of a fixed size, built on first use.
+/// The batch's threads: the calling thread plus a dedicated rayon pool of `num_threads - 1`
+/// workers, built on first use.
+///
+/// A parallel call shares its items (sub-envs) through one iterator behind a mutex: the
+/// calling thread starts on them at once and each worker joins as soon as it is awake, taking
+/// the next item until none is left. The caller's own work hides the workers' wake-up (tens of
+/// microseconds on a virtual machine), and a sub-env that resets during the step (a FigureEight
+/// reset flies the take-off, as long as some 30 steps) keeps one thread while the others take
+/// the rest. Each item's result depends on its own data only, so the scheduling never shows in
+/// the results.
 ///
 /// Forking a process copies the pool's bookkeeping but not its threads: a parallel call in the
 /// child would wait forever for workers that do not exist. The pool therefore remembers the
@@ -150,8 +163,14 @@ pub struct WorkerPool {
     pool: Option<(u32, rayon::ThreadPool)>,
 }
 
+/// How long the calling thread spins, once its share of a parallel call is done, for the
+/// workers' last items before it sleeps (s): woken from sleep it would take as long as a worker
+/// (50-150 us on a virtual machine).
+pub const CALLER_SPIN_S: f64 = 2e-4;
+
 impl WorkerPool {
-    /// `num_threads` >= 1; `None` takes the machine's available parallelism.
+    /// `num_threads` >= 1 (the calling thread included); `None` takes the machine's available
+    /// parallelism.
     pub fn new(num_threads: Option<usize>) -> Result<Self, ParamError> {
         let num_threads = match num_threads {
             Some(0) => {
@@ -170,9 +189,57 @@ impl WorkerPool {
         self.num_threads
     }
 
-    /// Runs `op` inside the pool, building it first if needed (callers keep batches that do
-    /// not gain from threads, including every batch of a 1-thread pool, off this path).
-    fn install<R: Send>(&mut self, op: impl FnOnce() -> R + Send) -> Result<R, BatchError> {
+    /// Runs `job` on every item: on the calling thread alone unless `parallel` (and more than
+    /// one thread), else shared with the workers (see the type's docs).
+    fn for_each<I>(
+        &mut self,
+        parallel: bool,
+        items: I,
+        job: impl Fn(I::Item) + Sync,
+    ) -> Result<(), BatchError>
+    where
+        I: Iterator + Send,
+    {
+        let workers = self.num_threads - 1;
+        if !parallel || workers == 0 {
+            items.for_each(job);
+            return Ok(());
+        }
+        let pool = self.pool()?;
+        let queue = Mutex::new(items);
+        let drain = || {
+            loop {
+                // A panicking job poisons nothing that matters: the iterator only hands out.
+                let next = queue.lock().unwrap_or_else(PoisonError::into_inner).next();
+                match next {
+                    Some(item) => job(item),
+                    None => break,
+                }
+            }
+        };
+        let finished = AtomicUsize::new(0);
+        pool.in_place_scope(|scope| {
+            for _ in 0..workers {
+                scope.spawn(|_| {
+                    drain();
+                    finished.fetch_add(1, Ordering::AcqRel);
+                });
+            }
+            drain();
+            // Spin for the workers' last items: waiting asleep, the caller would take as long
+            // to wake as a worker does.
+            let start = Instant::now();
+            while finished.load(Ordering::Acquire) < workers
+                && start.elapsed().as_secs_f64() < CALLER_SPIN_S
+            {
+                std::hint::spin_loop();
+            }
+        });
+        Ok(())
+    }
+
+    /// The workers of this process, built if needed.
+    fn pool(&mut self) -> Result<&rayon::ThreadPool, BatchError> {
         let pid = std::process::id();
         if self.pool.as_ref().is_some_and(|(p, _)| *p != pid)
             && let Some(stale) = self.pool.take()
@@ -181,14 +248,14 @@ impl WorkerPool {
         }
         if self.pool.is_none() {
             let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(self.num_threads)
+                .num_threads(self.num_threads - 1)
                 .thread_name(|i| format!("tetherfly-batch-{i}"))
                 .build()
                 .map_err(|e| BatchError::ThreadPool(e.to_string()))?;
             self.pool = Some((pid, pool));
         }
         match &self.pool {
-            Some((_, pool)) => Ok(pool.install(op)),
+            Some((_, pool)) => Ok(pool),
             None => Err(BatchError::ThreadPool("not built".to_owned())),
         }
     }
@@ -490,22 +557,9 @@ impl BatchEnv {
         };
         let count = mask.map_or(n, |m| m.iter().filter(|x| **x).count());
         // A reset runs the reference take-off (FigureEight): many ticks, worth a thread each.
-        if self.parallel(count) {
-            let slots = &mut self.slots;
-            self.pool.install(|| {
-                slots
-                    .par_iter_mut()
-                    .zip(obs.par_chunks_mut(dim))
-                    .enumerate()
-                    .for_each(job);
-            })?;
-        } else {
-            self.slots
-                .iter_mut()
-                .zip(obs.chunks_mut(dim))
-                .enumerate()
-                .for_each(job);
-        }
+        let parallel = self.parallel(count);
+        let items = self.slots.iter_mut().zip(obs.chunks_mut(dim)).enumerate();
+        self.pool.for_each(parallel, items, job)?;
         self.first_error()
     }
 
@@ -593,25 +647,14 @@ impl BatchEnv {
             )
             .err();
         };
-        if self.parallel(n) {
-            let slots = &mut self.slots;
-            let (obs, final_obs) = (&mut *out.obs, &mut *out.final_obs);
-            self.pool.install(|| {
-                slots
-                    .par_iter_mut()
-                    .zip(actions.par_chunks_exact(3))
-                    .zip(obs.par_chunks_mut(dim).zip(final_obs.par_chunks_mut(dim)))
-                    .enumerate()
-                    .for_each(job);
-            })?;
-        } else {
-            self.slots
-                .iter_mut()
-                .zip(actions.chunks_exact(3))
-                .zip(out.obs.chunks_mut(dim).zip(out.final_obs.chunks_mut(dim)))
-                .enumerate()
-                .for_each(job);
-        }
+        let parallel = self.parallel(n);
+        let items = self
+            .slots
+            .iter_mut()
+            .zip(actions.chunks_exact(3))
+            .zip(out.obs.chunks_mut(dim).zip(out.final_obs.chunks_mut(dim)))
+            .enumerate();
+        self.pool.for_each(parallel, items, job)?;
         for (i, slot) in self.slots.iter().enumerate() {
             let r = &slot.record;
             out.rewards[i] = r.reward;
@@ -652,21 +695,13 @@ impl BatchEnv {
             }
             a.copy_from_slice(&policy.act(o, state));
         };
-        if self.pool.num_threads() > 1 && n >= SERIAL_POLICY_THRESHOLD {
-            self.pool.install(|| {
-                obs.par_chunks_exact(dim)
-                    .zip(states.par_iter_mut())
-                    .zip(actions.par_chunks_exact_mut(3))
-                    .enumerate()
-                    .for_each(job);
-            })?;
-        } else {
-            obs.chunks_exact(dim)
-                .zip(states.iter_mut())
-                .zip(actions.chunks_exact_mut(3))
-                .enumerate()
-                .for_each(job);
-        }
+        let items = obs
+            .chunks_exact(dim)
+            .zip(states.iter_mut())
+            .zip(actions.chunks_exact_mut(3))
+            .enumerate();
+        self.pool
+            .for_each(n >= SERIAL_POLICY_THRESHOLD, items, job)?;
         Ok(())
     }
 }

@@ -151,6 +151,8 @@ class TetherflyVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         **options: Any,
     ) -> None:
+        # First, so that close() (also called by the finaliser) works after a failed __init__.
+        self._renderers: dict[int, _Renderer] = {}
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ParameterError(
                 f"render_mode: unknown value {render_mode!r}; allowed: None, 'rgb_array'"
@@ -193,7 +195,6 @@ class TetherflyVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._seeds = SeedStreams(self.num_envs)
         #: Sub-envs drawn by ``render()``.
         self.render_indices: tuple[int, ...] = (0,)
-        self._renderers: dict[int, _Renderer] = {}
         self._paths: dict[int, collections.deque[np.ndarray]] = {}
 
     # -- Gymnasium API -------------------------------------------------------------------------
@@ -206,7 +207,9 @@ class TetherflyVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Resets every sub-env, or those in ``options["reset_mask"]`` (a bool array (N,), as
         ``SyncVectorEnv``; the way to reset in DISABLED mode)."""
-        super().reset(seed=seed)
+        # The vector's own np_random follows an int seed (Gymnasium's rule); a list seeds the
+        # sub-envs only, as in SyncVectorEnv.
+        super().reset(seed=int(seed) if isinstance(seed, (int, np.integer)) else None)
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
         if options:
