@@ -84,14 +84,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--log-dir", type=Path, required=True)
     p.add_argument("--num-threads", type=int, default=None, help="batch threads (default: all)")
+    p.add_argument(
+        "--torch-threads",
+        type=int,
+        default=1,
+        help="torch intra-op threads (default 1: a small MLP gains nothing from more, and "
+        "torch's spinning OpenMP threads take the cores from the env's batch threads; "
+        "docs/performance.md); 0 keeps torch's default",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
 
 def train(args: argparse.Namespace) -> Path:
     import stable_baselines3 as sb3
+    import torch
     from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
     from stable_baselines3.common.vec_env import VecEnv, VecNormalize
+
+    if args.torch_threads > 0:
+        torch.set_num_threads(args.torch_threads)
 
     import tetherfly  # noqa: F401  (registers the ids)
     from tetherfly.sb3 import make_vec_env

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import time
 from collections.abc import Callable
@@ -130,10 +131,13 @@ PPO_SETTINGS: dict[str, dict[str, Any]] = {
 
 
 def ppo_env_share(
-    total_timesteps: int = 16384, n_envs: int = 8, **ppo_kwargs: Any
+    total_timesteps: int = 16384, n_envs: int = 8, torch_threads: int = 1, **ppo_kwargs: Any
 ) -> dict[str, float]:
     """Wall time of a short PPO run (MlpPolicy, CPU) and the share spent in the env
-    (``reset`` and ``step_wait``, VecMonitor included). ``ppo_kwargs`` go to ``PPO``."""
+    (``reset`` and ``step_wait``, VecMonitor included). ``torch_threads``: torch's intra-op
+    threads during the run (0: torch's default, one per core; its OpenMP threads spin after each
+    operation and take the cores from the batch's threads). ``ppo_kwargs`` go to ``PPO``."""
+    import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecEnvWrapper
 
@@ -158,12 +162,19 @@ def ppo_env_share(
             self.env_s += time.perf_counter() - start
             return out
 
-    venv = _Timed(make_vec_env(FIGURE_EIGHT_ID, n_envs, seed=0))
-    model = PPO("MlpPolicy", venv, seed=0, device="cpu", verbose=0, **ppo_kwargs)
-    start = time.perf_counter()
-    model.learn(total_timesteps=total_timesteps)
-    wall_s = time.perf_counter() - start
+    default_threads = torch.get_num_threads()
+    threads = torch_threads if torch_threads > 0 else (os.cpu_count() or 1)
+    torch.set_num_threads(threads)
+    try:
+        venv = _Timed(make_vec_env(FIGURE_EIGHT_ID, n_envs, seed=0))
+        model = PPO("MlpPolicy", venv, seed=0, device="cpu", verbose=0, **ppo_kwargs)
+        start = time.perf_counter()
+        model.learn(total_timesteps=total_timesteps)
+        wall_s = time.perf_counter() - start
+    finally:
+        torch.set_num_threads(default_threads)
     return {
+        "torch_threads": float(threads),
         "timesteps": float(model.num_timesteps),
         "wall_s": wall_s,
         "env_s": venv.env_s,
@@ -225,6 +236,12 @@ def main(argv: list[str] | None = None) -> None:
         "--ppo-timesteps", type=int, default=16384, help="steps of each PPO run; 0 skips them"
     )
     parser.add_argument(
+        "--torch-threads",
+        type=int,
+        default=1,
+        help="torch threads in the PPO runs (0: one per core, torch's default)",
+    )
+    parser.add_argument(
         "--memory-steps",
         type=int,
         default=0,
@@ -242,12 +259,15 @@ def main(argv: list[str] | None = None) -> None:
     if args.ppo_timesteps > 0:
         for name, settings in PPO_SETTINGS.items():
             try:
-                ppo = ppo_env_share(args.ppo_timesteps, **settings)
+                ppo = ppo_env_share(
+                    args.ppo_timesteps, torch_threads=args.torch_threads, **settings
+                )
             except ImportError:
                 print("PPO runs skipped: stable-baselines3 is not installed")
                 break
             print(
-                f"PPO {name} ({ppo['timesteps']:.0f} steps, 8 envs): {ppo['wall_s']:.1f} s wall, "
+                f"PPO {name} ({ppo['timesteps']:.0f} steps, 8 envs, torch "
+                f"{ppo['torch_threads']:.0f} thread(s)): {ppo['wall_s']:.1f} s wall, "
                 f"env {ppo['env_s']:.2f} s = {100 * ppo['env_share']:.1f} % (target <= 10 %)",
                 flush=True,
             )
