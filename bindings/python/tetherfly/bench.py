@@ -34,40 +34,29 @@ from tetherfly.envs import FIGURE_EIGHT_ID
 from tetherfly.vector import FigureEightVectorEnv
 
 #: Env steps measured per repeat of a configuration (fewer calls at large N), at least
-#: MIN_CALLS calls; the best of REPEATS repeats is reported (the cores are shared: the best
-#: is the least disturbed).
-STEPS_PER_CONFIG = 4096
-MIN_CALLS = 3
-REPEATS = 2
-
-
-def _rate(step: Callable[[], Any], n: int, steps: int) -> float:
-    """Env steps per second of ``step`` (one call steps ``n`` sub-envs), after one warm-up."""
-    step()
-    calls = max(MIN_CALLS, steps // n)
-    best = 0.0
-    for _ in range(REPEATS):
-        start = time.perf_counter()
-        for _ in range(calls):
-            step()
-        best = max(best, calls * n / (time.perf_counter() - start))
-    return best
+#: MIN_CALLS calls; the best of REPEATS repeats is reported, the paths taking turns within each
+#: repeat (the cores are shared: the best is the least disturbed, and a disturbance hits
+#: every path alike).
+STEPS_PER_CONFIG = 8192
+MIN_CALLS = 8
+REPEATS = 3
 
 
 def _paths(n: int, threads: int, steps: int) -> dict[str, float]:
     """Env steps per second of each path for ``n`` sub-envs on ``threads`` threads."""
     config = _core.task_config(FIGURE_EIGHT_ID, "{}")
     actions = np.zeros((n, 3), dtype=np.float32)
-    rates: dict[str, float] = {}
+    steppers: dict[str, Callable[[], Any]] = {}
+    closers: list[Callable[[], Any]] = []
 
     core = _core.BatchEnv(config, n, 0, threads, "NextStep")
     core.reset(0)
-    rates["core"] = _rate(lambda: core.step(actions), n, steps)
+    steppers["core"] = lambda: core.step(actions)
 
     vec = FigureEightVectorEnv(num_envs=n, num_threads=threads)
     vec.reset(seed=0)
-    rates["gym-vector"] = _rate(lambda: vec.step(actions), n, steps)
-    vec.close()
+    steppers["gym-vector"] = lambda: vec.step(actions)
+    closers.append(vec.close)
 
     try:
         from tetherfly.sb3 import TetherflyVecEnv
@@ -76,14 +65,27 @@ def _paths(n: int, threads: int, steps: int) -> dict[str, float]:
     else:
         venv = TetherflyVecEnv(FIGURE_EIGHT_ID, n, num_threads=threads)
         venv.reset()
-        rates["sb3-vecenv"] = _rate(lambda: venv.step(actions), n, steps)
+        steppers["sb3-vecenv"] = lambda: venv.step(actions)
 
     # One process, one thread: the single envs step one after the other.
     if threads == 1 and n <= 256:
         sync = gym.vector.SyncVectorEnv([lambda: gym.make(FIGURE_EIGHT_ID) for _ in range(n)])
         sync.reset(seed=0)
-        rates["gym-sync"] = _rate(lambda: sync.step(actions), n, steps)
-        sync.close()
+        steppers["gym-sync"] = lambda: sync.step(actions)
+        closers.append(sync.close)
+
+    calls = max(MIN_CALLS, steps // n)
+    rates = dict.fromkeys(steppers, 0.0)
+    for step in steppers.values():  # warm-up
+        step()
+    for _ in range(REPEATS):
+        for path, step in steppers.items():
+            start = time.perf_counter()
+            for _ in range(calls):
+                step()
+            rates[path] = max(rates[path], calls * n / (time.perf_counter() - start))
+    for close in closers:
+        close()
     return rates
 
 
