@@ -271,9 +271,11 @@ class TetherflyVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         if not mask.any():
             return {}
         core = self._core
+        # One fresh (terms, N) array per step; each term is a contiguous row of it.
+        values = np.where(mask, core.reward_terms.T, 0.0)
         terms: dict[str, Any] = {}
         for k, name in enumerate(_core.REWARD_TERM_NAMES):
-            terms[name] = np.where(mask, core.reward_terms[:, k], 0.0)
+            terms[name] = values[k]
             terms[f"_{name}"] = mask.copy()
         causes = np.full(self.num_envs, None, dtype=object)
         codes = core.termination
