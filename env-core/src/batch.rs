@@ -507,8 +507,9 @@ impl BatchEnv {
         self.slots.get(i).map(|s| &s.env)
     }
 
+    /// Whether `n` sub-envs are worth the pool's threads (a 1-thread pool stays serial anyway).
     fn parallel(&self, n: usize) -> bool {
-        self.pool.num_threads() > 1 && n as u64 * self.ticks_per_decision >= SERIAL_TICKS_THRESHOLD
+        n as u64 * self.ticks_per_decision >= SERIAL_TICKS_THRESHOLD
     }
 
     /// Resets the sub-envs where `mask` is true (all if `None`), sub-env i with `seed + i`, or

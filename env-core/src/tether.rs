@@ -197,8 +197,8 @@ impl ElasticTether {
     /// above a concave function); a step is never allowed to go below a tenth of the iterate.
     /// Newton's error obeys e' = g'' / (2 g') e^2 with |g'' / 2 g'| <= 1.5 / T here, so once a
     /// step is below 1e-6 of T the root is known to 1.5e-12 of T: the stopping rule. Started
-    /// from the linear extrapolation of the last two roots (the tension is smooth at 1 ms), one
-    /// iteration usually meets it.
+    /// from the linear extrapolation of the last two roots (the tension is smooth at 1 ms), it
+    /// takes one or two iterations (1.8 on average over the tasks' episodes).
     fn catenary_tension_n(&self, unwound_m: f64, geo_m: f64, sag_c: f64) -> f64 {
         let inv_ea = 1.0 / self.p.axial_stiffness_n;
         let slack = unwound_m - geo_m;

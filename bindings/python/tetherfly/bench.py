@@ -22,6 +22,7 @@ import argparse
 import json
 import os
 import resource
+import sys
 import time
 from collections.abc import Callable
 from typing import Any
@@ -193,9 +194,9 @@ def resident_memory_mib() -> float:
                     return int(line.split()[1]) / 1024.0
     except OSError:
         pass
-    # ru_maxrss is in KiB on Linux and bytes on macOS; only the peak is available there.
+    # Without /proc only the peak is available; ru_maxrss is in bytes on macOS, KiB elsewhere.
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    return peak / (1024.0 * 1024.0) if peak > 1 << 32 else peak / 1024.0
+    return peak / (1024.0 * 1024.0) if sys.platform == "darwin" else peak / 1024.0
 
 
 def memory_profile(
