@@ -11,10 +11,10 @@ from hypothesis import HealthCheck, settings
 
 import tetherfly
 
-ENV_IDS = [tetherfly.FIGURE_EIGHT_ID, tetherfly.TAKEOFF_FIGURE_EIGHT_ID]
-ACTION_MODES = ["guidance", "surfaces"]
-PLANTS = ["6dof", "simplified"]
-WIND_PRESETS = ["calm", "front", "side", "gusty"]
+ENV_IDS = list(tetherfly._core.TASK_IDS)
+ACTION_MODES = list(tetherfly._core.ACTION_MODES)
+PLANTS = list(tetherfly._core.PLANTS)
+WIND_PRESETS = list(tetherfly._core.WIND_PRESETS)
 
 # Lines reported after the test run (mean returns of the reference and random policies).
 REPORT: list[str] = []

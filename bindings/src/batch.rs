@@ -6,34 +6,25 @@
 //! arrays the object exposes (`obs`, `rewards`, ...). They are overwritten by the next call: the
 //! Python views copy where a consumer keeps them (Stable-Baselines3 does).
 
+use std::sync::{Mutex, MutexGuard};
+
 use numpy::{Element, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyReadwriteArray};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use tetherfly_core::batch::{
     AutoresetMode, BATCH_OUTPUTS, BatchEnv as CoreBatchEnv, BatchError, BatchOptions, BatchOut,
-    EpisodeSummary, NUM_REWARD_TERMS, Width,
+    EpisodeSummary, MAX_NUM_ENVS, NUM_REWARD_TERMS, Width,
 };
-use tetherfly_core::task::TaskParams;
+use tetherfly_core::task::{TaskEnvSnapshot, TaskParams};
 use tetherfly_core::telemetry::{SIGNALS, signal};
 
-use crate::convert::{Actions, array, extract_actions, parse_json, to_json, to_py, vector_arg};
-use crate::errors::{ParameterError, SimulationError, batch_err, guard, param_err};
+use crate::convert::{
+    Actions, array, extract_actions, int_arg, parse_json, seed_arg, to_json, to_py, vector_arg,
+};
+use crate::errors::{ParameterError, SimulationError, batch_err, guard, lock, param_err};
 use crate::policy::predict_with;
 use crate::task::render_state_dict;
-
-/// A count argument >= 1, refused by name otherwise (a negative Python int would otherwise
-/// surface as an OverflowError that names nothing).
-fn count(field: &str, value: i64) -> PyResult<usize> {
-    usize::try_from(value)
-        .ok()
-        .filter(|v| *v >= 1)
-        .ok_or_else(|| {
-            ParameterError::new_err(format!(
-                "invalid parameter `{field}` = {value}: allowed an integer >= 1"
-            ))
-        })
-}
 
 /// The constructor arguments, kept for pickling.
 #[derive(Debug, Clone)]
@@ -107,10 +98,19 @@ macro_rules! batch_env_class {
         /// N task environments stepped in one call on a dedicated thread pool (sub-env i
         /// seeded `seed + i`), with Gymnasium's autoreset modes, writing into arrays allocated
         /// once.
-        #[pyclass(module = "tetherfly._core")]
+        ///
+        /// The core batch sits behind a mutex taken without waiting (`errors::lock`): a call
+        /// while another thread's call runs is a `TetherflyError` saying so; the sizes and the
+        /// output arrays are read without it.
+        #[pyclass(module = "tetherfly._core", frozen)]
         pub(crate) struct BatchEnv {
-            inner: CoreBatchEnv,
+            inner: Mutex<CoreBatchEnv>,
             args: Args,
+            num_envs: usize,
+            obs_dim: usize,
+            num_threads: usize,
+            mode: AutoresetMode,
+            max_steps: u64,
             $( #[doc = $doc] #[pyo3(get)] $name: Py<py_array!($w, $ty)>, )*
         }
 
@@ -131,7 +131,12 @@ macro_rules! batch_env_class {
                     let (n, dim) = (inner.num_envs(), inner.obs_dim());
                     Ok(Self {
                         $( $name: zeros!($w)(py, n, width!($w).per_env(dim)), )*
-                        inner,
+                        num_envs: n,
+                        obs_dim: dim,
+                        num_threads: inner.num_threads(),
+                        mode: inner.autoreset_mode(),
+                        max_steps: inner.max_episode_steps(),
+                        inner: Mutex::new(inner),
                         args: Args { config, ..args },
                     })
                 })
@@ -140,15 +145,16 @@ macro_rules! batch_env_class {
             /// Steps the core batch with the outputs borrowed as writeable slices, the GIL
             /// released.
             fn step_into(
-                &mut self,
+                &self,
                 py: Python<'_>,
                 actions: &Actions,
                 seeds: Option<&[u64]>,
             ) -> PyResult<()> {
+                let mut batch = self.batch()?;
                 $( let $name = self.$name.bind(py); )*
                 $( let mut $name = writeable(stringify!($name), $name)?; )*
                 let mut out = BatchOut { $( $name: $name.as_slice_mut()?, )* };
-                let inner = &mut self.inner;
+                let inner = &mut *batch;
                 guard(|| {
                     py.detach(|| match actions {
                         Actions::F32(a) => inner.step(a, seeds, &mut out),
@@ -164,6 +170,10 @@ macro_rules! batch_env_class {
 tetherfly_core::for_each_batch_output!(batch_env_class);
 
 impl BatchEnv {
+    fn batch(&self) -> PyResult<MutexGuard<'_, CoreBatchEnv>> {
+        lock("BatchEnv", &self.inner)
+    }
+
     fn new_args(&self) -> NewArgs {
         let a = &self.args;
         (
@@ -207,21 +217,43 @@ impl BatchEnv {
     fn new(
         py: Python<'_>,
         config_json: &str,
-        num_envs: i64,
-        seed: u64,
-        num_threads: Option<i64>,
+        num_envs: &Bound<'_, PyAny>,
+        seed: &Bound<'_, PyAny>,
+        num_threads: Option<&Bound<'_, PyAny>>,
         autoreset_mode: &str,
-        max_episode_steps: Option<i64>,
+        max_episode_steps: Option<&Bound<'_, PyAny>>,
         record_episodes: bool,
     ) -> PyResult<Self> {
+        let at_least_one = |field: &str, v: &Bound<'_, PyAny>, allowed: &str| {
+            int_arg(field, v, 1, u64::MAX, allowed)
+        };
+        let max_envs = MAX_NUM_ENVS as u64;
         let args = Args {
             config: config_json.to_owned(),
-            num_envs: count("num_envs", num_envs)?,
-            seed,
-            num_threads: num_threads.map(|t| count("num_threads", t)).transpose()?,
+            num_envs: int_arg(
+                "num_envs",
+                num_envs,
+                1,
+                max_envs,
+                &format!("an integer in [1, {max_envs}]"),
+            )? as usize,
+            seed: seed_arg("seed", seed)?,
+            num_threads: num_threads
+                .filter(|t| !t.is_none())
+                .map(|t| {
+                    at_least_one(
+                        "num_threads",
+                        t,
+                        "an integer in [1, 2**64 - 1] (capped at the sub-envs and the \
+                         machine's cores)",
+                    )
+                })
+                .transpose()?
+                .map(|t| usize::try_from(t).unwrap_or(usize::MAX)),
             autoreset_mode: autoreset_mode.to_owned(),
             max_episode_steps: max_episode_steps
-                .map(|m| count("max_episode_steps", m).map(|m| m as u64))
+                .filter(|m| !m.is_none())
+                .map(|m| at_least_one("max_episode_steps", m, "an integer >= 1"))
                 .transpose()?,
             record_episodes,
         };
@@ -230,38 +262,44 @@ impl BatchEnv {
 
     /// Resets the sub-envs where `mask` is true (all if None) and writes their first
     /// observations into `obs`. `seed`: an int (sub-env i gets `seed + i`), a uint64 array
-    /// (n,) of per-env seeds, or None (each continues its own seed sequence).
+    /// (n,) of per-env seeds, or None (each continues its own seed sequence). Every masked
+    /// sub-env is reset; if some resets failed, a SimulationError names the lowest, and
+    /// `without_episode()` / `reset_errors()` tell which.
     #[pyo3(signature = (seed=None, mask=None))]
     fn reset<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         seed: Option<&Bound<'py, PyAny>>,
         mask: Option<PyReadonlyArrayDyn<'py, bool>>,
     ) -> PyResult<()> {
-        let n = self.inner.num_envs();
+        let n = self.num_envs;
         let seeds: Vec<Option<u64>> = match seed {
             None => vec![None; n],
             Some(s) if s.is_none() => vec![None; n],
             Some(s) => {
-                if let Ok(base) = s.extract::<u64>() {
-                    (0..n).map(|i| Some(base.wrapping_add(i as u64))).collect()
-                } else if let Ok(arr) = s.extract::<PyReadonlyArrayDyn<'py, u64>>() {
+                if let Ok(arr) = s.extract::<PyReadonlyArrayDyn<'py, u64>>() {
                     let v = vector_arg("seed", Some(&arr), n)?.unwrap_or_default();
                     v.into_iter().map(Some).collect()
+                } else if s.extract::<PyReadonlyArrayDyn<'py, bool>>().is_err()
+                    && s.hasattr("__index__")?
+                {
+                    let base = seed_arg("seed", s)?;
+                    (0..n).map(|i| Some(base.wrapping_add(i as u64))).collect()
                 } else {
-                    return Err(PyValueError::new_err(format!(
-                        "expected seed of type int >= 0, a uint64 array of shape ({n},) or None, \
-                         got {}",
-                        s.get_type().name()?
+                    return Err(ParameterError::new_err(format!(
+                        "invalid parameter `seed` = {}: allowed an int in [0, 2**64 - 1], a \
+                         uint64 array of shape ({n},) or None",
+                        s.repr()?
                     )));
                 }
             }
         };
         let mask = vector_arg("mask", mask.as_ref(), n)?;
+        let mut batch = self.batch()?;
         let obs = self.obs.bind(py);
         let mut obs = writeable("obs", obs)?;
         let obs = obs.as_slice_mut()?;
-        let inner = &mut self.inner;
+        let inner = &mut *batch;
         guard(|| {
             py.detach(|| inner.reset_with_seeds(&seeds, mask.as_deref(), obs))
                 .map_err(|e| batch_err(py, e))
@@ -274,12 +312,12 @@ impl BatchEnv {
     /// `reset_seeds` (uint64 (n,)), if given, seeds this step's autoresets.
     #[pyo3(signature = (actions, reset_seeds=None))]
     fn step<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         actions: &Bound<'py, PyAny>,
         reset_seeds: Option<PyReadonlyArrayDyn<'py, u64>>,
     ) -> PyResult<()> {
-        let n = self.inner.num_envs();
+        let n = self.num_envs;
         let actions = extract_actions(actions, &[n, 3])?;
         let seeds = vector_arg("reset_seeds", reset_seeds.as_ref(), n)?;
         drop(reset_seeds);
@@ -288,9 +326,9 @@ impl BatchEnv {
 
     /// The summaries of the episodes that ended since the last call (sub-env by sub-env, each
     /// in the order they ended); empty unless the batch was built with `record_episodes=True`.
-    fn take_episodes<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+    fn take_episodes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let items = self
-            .inner
+            .batch()?
             .take_episodes()
             .iter()
             .map(|e| episode_dict(py, e))
@@ -302,14 +340,15 @@ impl BatchEnv {
     /// thread pool; as `ReferencePolicy.predict`: (actions float32 (m, 3), state float64 (m, 3)).
     #[pyo3(signature = (obs, state=None, episode_start=None))]
     fn predict_reference<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         obs: PyReadonlyArrayDyn<'py, f32>,
         state: Option<PyReadonlyArrayDyn<'py, f64>>,
         episode_start: Option<PyReadonlyArrayDyn<'py, bool>>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let dim = self.inner.obs_dim();
-        let inner = &mut self.inner;
+        let dim = self.obs_dim;
+        let mut batch = self.batch()?;
+        let inner = &mut *batch;
         predict_with(py, dim, obs, state, episode_start, |o, st, e, a| {
             inner
                 .predict_reference(o, st, Some(e), a)
@@ -322,11 +361,33 @@ impl BatchEnv {
 
     /// What a viewer needs to draw sub-env `index` (as `TaskEnv.render_state()`).
     fn render_state<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyDict>> {
-        let n = self.inner.num_envs();
-        let env = self.inner.env(index).ok_or_else(|| {
+        let n = self.num_envs;
+        let batch = self.batch()?;
+        let env = batch.env(index).ok_or_else(|| {
             PyValueError::new_err(format!("expected index in [0, {n}), got {index}"))
         })?;
         render_state_dict(py, env)
+    }
+
+    /// The resets that failed in the last call (`reset` or an autoreset of `step`): a list of
+    /// (sub-env, the core's message), by sub-env. Those sub-envs have no episode.
+    fn reset_errors(&self) -> PyResult<Vec<(usize, String)>> {
+        Ok(self
+            .batch()?
+            .reset_errors()
+            .into_iter()
+            .map(|(i, e)| (i, e.to_string()))
+            .collect())
+    }
+
+    /// bool (n,): the sub-envs without an episode (never reset, or their last reset failed);
+    /// stepping the batch is refused until each is reset.
+    fn without_episode<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let batch = self.batch()?;
+        let flags: Vec<bool> = (0..self.num_envs)
+            .map(|i| batch.without_episode(i))
+            .collect();
+        Ok(PyArray1::from_vec(py, flags))
     }
 
     /// The telemetry signals named in `signals` (all of TELEMETRY_SIGNALS if None) of every
@@ -352,10 +413,11 @@ impl BatchEnv {
                 })
                 .collect::<PyResult<_>>()?,
         };
-        let n = self.inner.num_envs();
+        let n = self.num_envs;
+        let batch = self.batch()?;
         let mut cols: Vec<Vec<f64>> = picked.iter().map(|_| Vec::new()).collect();
         for k in 0..n {
-            let record = self.inner.env(k).and_then(|e| e.telemetry());
+            let record = batch.env(k).and_then(|e| e.telemetry());
             for (col, &i) in cols.iter_mut().zip(&picked) {
                 let width = SIGNALS[i].shape.width();
                 match &record {
@@ -389,25 +451,27 @@ impl BatchEnv {
 
     #[getter]
     fn num_envs(&self) -> usize {
-        self.inner.num_envs()
+        self.num_envs
     }
+    /// The threads used: the constructor's `num_threads` (default: the machine's cores),
+    /// capped at the sub-envs and the machine's available parallelism.
     #[getter]
     fn num_threads(&self) -> usize {
-        self.inner.num_threads()
+        self.num_threads
     }
     #[getter]
     fn obs_dim(&self) -> usize {
-        self.inner.obs_dim()
+        self.obs_dim
     }
     /// "NextStep", "SameStep" or "Disabled" (gymnasium's `AutoresetMode` values).
     #[getter]
     fn autoreset_mode(&self) -> &'static str {
-        self.inner.autoreset_mode().name()
+        self.mode.name()
     }
     /// The truncation step: the task's, or the constructor's `max_episode_steps` if earlier.
     #[getter]
     fn max_episode_steps(&self) -> u64 {
-        self.inner.max_episode_steps()
+        self.max_steps
     }
     /// Whether ended episodes are logged for `take_episodes`.
     #[getter]
@@ -424,34 +488,25 @@ impl BatchEnv {
         self.new_args()
     }
 
-    fn __getstate__(&self) -> NewArgs {
-        self.new_args()
+    /// The sub-envs' snapshots (`task::TaskEnvSnapshot`, a JSON list): their seed sequences
+    /// now. A copy continues them; it has no episode until its next reset.
+    fn __getstate__(&self) -> PyResult<String> {
+        to_json(&self.batch()?.snapshots())
     }
 
-    fn __setstate__(&mut self, py: Python<'_>, state: NewArgs) -> PyResult<()> {
-        let (config, num_envs, seed, num_threads, autoreset_mode, max_episode_steps, record) =
-            state;
-        *self = Self::build(
-            py,
-            Args {
-                config,
-                num_envs,
-                seed,
-                num_threads,
-                autoreset_mode,
-                max_episode_steps,
-                record_episodes: record,
-            },
-        )?;
-        Ok(())
+    fn __setstate__(&self, py: Python<'_>, state: &str) -> PyResult<()> {
+        let snapshots: Vec<TaskEnvSnapshot> = parse_json("BatchEnv snapshot", state)?;
+        self.batch()?
+            .restore(&snapshots)
+            .map_err(|e| batch_err(py, e))
     }
 
     fn __repr__(&self) -> String {
         format!(
             "BatchEnv(num_envs={}, num_threads={}, autoreset_mode={:?}, seed={})",
-            self.inner.num_envs(),
-            self.inner.num_threads(),
-            self.inner.autoreset_mode().name(),
+            self.num_envs,
+            self.num_threads,
+            self.mode.name(),
             self.args.seed
         )
     }
@@ -483,6 +538,7 @@ fn outputs_list<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<BatchEnv>()?;
     m.add("AUTORESET_MODES", AutoresetMode::NAMES.to_vec())?;
+    m.add("MAX_NUM_ENVS", MAX_NUM_ENVS)?;
     m.add("BATCH_OUTPUTS", outputs_list(m.py())?)?;
     Ok(())
 }

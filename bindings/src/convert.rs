@@ -5,7 +5,7 @@
 use numpy::{Element, PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyBool, PyDict, PyList};
 use serde_json::Value;
 use tetherfly_core::telemetry::{Record, SIGNALS, Shape, Signal};
 
@@ -59,6 +59,45 @@ pub(crate) fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py,
             d.into_any()
         }
     })
+}
+
+/// An integer argument within `[lo, hi]`: a Python int or a numpy integer (not a bool);
+/// anything else, or an int outside the range however large, is a `ParameterError` naming
+/// `field`, the value and `allowed`.
+pub(crate) fn int_arg(
+    field: &str,
+    obj: &Bound<'_, PyAny>,
+    lo: u64,
+    hi: u64,
+    allowed: &str,
+) -> PyResult<u64> {
+    let value = (!obj.is_instance_of::<PyBool>())
+        .then(|| obj.extract::<u64>().ok())
+        .flatten()
+        .filter(|v| (lo..=hi).contains(v));
+    value.ok_or_else(|| {
+        let shown = obj
+            .repr()
+            .map_or_else(|_| "?".to_owned(), |r| r.to_string());
+        ParameterError::new_err(format!(
+            "invalid parameter `{field}` = {shown}: allowed {allowed}"
+        ))
+    })
+}
+
+/// A seed: an int in [0, 2**64 - 1] (a `ParameterError` naming `field` otherwise).
+pub(crate) fn seed_arg(field: &str, obj: &Bound<'_, PyAny>) -> PyResult<u64> {
+    int_arg(field, obj, 0, u64::MAX, "an int in [0, 2**64 - 1]")
+}
+
+/// An optional seed (None, or as [`seed_arg`]).
+pub(crate) fn optional_seed_arg(
+    field: &str,
+    obj: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Option<u64>> {
+    obj.filter(|o| !o.is_none())
+        .map(|o| seed_arg(field, o))
+        .transpose()
 }
 
 /// A shape as Python prints it: `(3,)`, `(2, 3)`.

@@ -2,6 +2,7 @@
 //! panic guard.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::{Mutex, MutexGuard, TryLockError};
 
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
@@ -66,7 +67,26 @@ pub(crate) fn batch_err(py: Python<'_>, e: BatchError) -> PyErr {
             PyErr::from_type(class, e.to_string())
         }
         e @ BatchError::Shape { .. } => PyValueError::new_err(e.to_string()),
-        e @ BatchError::ThreadPool(_) => SimulationError::new_err(e.to_string()),
+        e @ (BatchError::ThreadPool(_) | BatchError::NoEpisode { .. }) => {
+            SimulationError::new_err(e.to_string())
+        }
+    }
+}
+
+/// The state of an env object (`TaskEnv`, `BatchEnv`), locked without waiting: a call on the
+/// same object running in another thread (with the GIL released) is a `TetherflyError`
+/// saying so, not a wait or a borrow panic. One env per thread is the rule
+/// (docs/python.md, "Threads").
+pub(crate) fn lock<'a, T>(what: &str, state: &'a Mutex<T>) -> PyResult<MutexGuard<'a, T>> {
+    match state.try_lock() {
+        Ok(guard) => Ok(guard),
+        Err(TryLockError::WouldBlock) => Err(TetherflyError::new_err(format!(
+            "this {what} is in use by another thread (a call on it is running there): use one \
+             env per thread, or make the threads take turns"
+        ))),
+        Err(TryLockError::Poisoned(_)) => Err(SimulationError::new_err(format!(
+            "this {what} was left in an unknown state by an internal error: build a new one"
+        ))),
     }
 }
 

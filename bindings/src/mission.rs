@@ -10,7 +10,9 @@ use tetherfly_core::mission::{MissionParams, run_mission};
 use tetherfly_core::task;
 use tetherfly_core::telemetry::RENDER_SIGNALS;
 
-use crate::convert::{columns_dict, json_to_py, parse_json, signals_list, to_json, to_py};
+use crate::convert::{
+    columns_dict, json_to_py, parse_json, seed_arg, signals_list, to_json, to_py,
+};
 use crate::errors::{SimulationError, core_err, guard, param_err};
 
 /// `_core.mission_config(options_json)`: the full MissionParams JSON with simulate()'s options.
@@ -24,7 +26,12 @@ fn mission_config(options_json: &str) -> PyResult<String> {
 
 /// `_core.simulate(config_json, seed)`: the paper's mission in closed loop, recorded at 50 Hz.
 #[pyfunction]
-fn simulate<'py>(py: Python<'py>, config_json: &str, seed: u64) -> PyResult<Bound<'py, PyDict>> {
+fn simulate<'py>(
+    py: Python<'py>,
+    config_json: &str,
+    seed: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let seed = seed_arg("seed", seed)?;
     let params: MissionParams = parse_json("MissionParams", config_json)?;
     let (log, metrics) = guard(|| {
         py.detach(|| {

@@ -15,7 +15,7 @@ use crate::errors::{guard, task_err};
 
 /// The paper's controller as a policy on the task's observation (it reads only the
 /// observation and its small per-env state).
-#[pyclass(module = "tetherfly._core")]
+#[pyclass(module = "tetherfly._core", frozen)]
 pub(crate) struct ReferencePolicy {
     inner: CoreReferencePolicy,
 }

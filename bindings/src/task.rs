@@ -1,6 +1,8 @@
 //! The task module's bindings (`tetherfly_core::task`): `task_config`, `task_spec`, the
 //! `TaskEnv` class and the task's constants.
 
+use std::sync::{Mutex, MutexGuard};
+
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -9,14 +11,18 @@ use tetherfly_core::sensors::SensorParams;
 use tetherfly_core::sim::PlantKind;
 use tetherfly_core::task::{
     self, ActionMode, MISSION_OPTION_KEYS, POLICY_STATE_DIM, REWARD_TERM_NAMES, TASK_IDS,
-    TASK_OPTION_KEYS, TaskEnv as CoreTaskEnv, TaskParams, TaskSpec, TerminationCause,
+    TASK_OPTION_KEYS, TaskEnv as CoreTaskEnv, TaskEnvSnapshot, TaskParams, TaskSpec,
+    TerminationCause,
 };
 use tetherfly_core::telemetry::RENDER_SIGNALS;
 use tetherfly_core::tether::TetherParams;
 use tetherfly_core::wind::PRESET_NAMES;
 
-use crate::convert::{Actions, array, extract_actions, parse_json, record_dict, to_json, to_py};
-use crate::errors::{TetherflyError, guard, param_err, task_err};
+use crate::convert::{
+    Actions, array, extract_actions, optional_seed_arg, parse_json, record_dict, seed_arg, to_json,
+    to_py,
+};
+use crate::errors::{TetherflyError, guard, lock, param_err, task_err};
 
 /// `_core.task_config(task_id, options_json)`: the full TaskParams JSON of a registered id with
 /// the keyword options applied, validated.
@@ -99,11 +105,17 @@ pub(crate) fn render_state_dict<'py>(
     Ok(d)
 }
 
-/// One environment instance (its RNG and its simulation). Pickles as (config, seed): unpickling
-/// builds a fresh instance, so the episode in progress restarts at the next reset().
-#[pyclass(module = "tetherfly._core")]
+/// One environment instance (its RNG and its simulation). Pickles as its constructor
+/// arguments and its snapshot (the seed sequence): a copy continues the original's seeds, and
+/// has no episode until its next reset.
+///
+/// The core env sits behind a mutex taken without waiting (`errors::lock`): a call while
+/// another thread's call runs with the GIL released is a `TetherflyError` saying so.
+#[pyclass(module = "tetherfly._core", frozen)]
 struct TaskEnv {
-    inner: CoreTaskEnv,
+    inner: Mutex<CoreTaskEnv>,
+    /// The validated parameters (a copy, read without the lock).
+    params: TaskParams,
     config: String,
     seed: u64,
 }
@@ -115,46 +127,54 @@ impl TaskEnv {
             let inner = CoreTaskEnv::new(&params, seed).map_err(task_err)?;
             let config = to_json(inner.params())?;
             Ok(Self {
-                inner,
+                params: inner.params().clone(),
+                inner: Mutex::new(inner),
                 config,
                 seed,
             })
         })
+    }
+
+    fn env(&self) -> PyResult<MutexGuard<'_, CoreTaskEnv>> {
+        lock("TaskEnv", &self.inner)
     }
 }
 
 #[pymethods]
 impl TaskEnv {
     #[new]
-    fn new(config_json: &str, seed: u64) -> PyResult<Self> {
-        Self::build(config_json, seed)
+    fn new(config_json: &str, seed: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Self::build(config_json, seed_arg("seed", seed)?)
     }
 
     /// Starts a new episode; `seed=None` continues the instance's seed sequence.
     #[pyo3(signature = (seed=None))]
     fn reset<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
-        seed: Option<u64>,
+        seed: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        let inner = &mut self.inner;
+        let seed = optional_seed_arg("seed", seed)?;
+        let mut env = self.env()?;
+        let inner = &mut *env;
         guard(|| {
             py.detach(|| inner.reset(seed).map(|_| ()))
                 .map_err(task_err)
         })?;
-        Ok(PyArray1::from_slice(py, self.inner.observation()))
+        Ok(PyArray1::from_slice(py, env.observation()))
     }
 
     /// One decision: (obs, reward, terminated, truncated, info). `action`: shape (3,), float32
     /// or float64 (or a sequence of floats); NaN or inf is a ValueError quoting it, finite
     /// values outside [-1, 1] are clipped.
     fn step<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         action: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let actions = extract_actions(action, &[3])?;
-        let inner = &mut self.inner;
+        let mut env = self.env()?;
+        let inner = &mut *env;
         let out = guard(|| {
             py.detach(|| match &actions {
                 Actions::F32(a) => inner.step(a),
@@ -162,7 +182,8 @@ impl TaskEnv {
             })
             .map_err(task_err)
         })?;
-        let obs = PyArray1::from_slice(py, self.inner.observation());
+        let obs = PyArray1::from_slice(py, env.observation());
+        drop(env);
         let terms = PyDict::new(py);
         for (name, v) in out.terms.named() {
             terms.set_item(name, v)?;
@@ -180,47 +201,47 @@ impl TaskEnv {
 
     /// (name, unit) of each observation component, in order.
     fn observation_names(&self) -> Vec<(&'static str, &'static str)> {
-        task::observation_names(self.inner.params().observe_ground_station)
+        task::observation_names(self.params.observe_ground_station)
     }
 
     fn observation_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
         PyArray1::from_vec(
             py,
-            task::observation_low(self.inner.params().observe_ground_station),
+            task::observation_low(self.params.observe_ground_station),
         )
     }
 
     fn observation_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
         PyArray1::from_vec(
             py,
-            task::observation_high(self.inner.params().observe_ground_station),
+            task::observation_high(self.params.observe_ground_station),
         )
     }
 
     #[getter]
     fn obs_dim(&self) -> usize {
-        self.inner.obs_dim()
+        task::obs_dim(self.params.observe_ground_station)
     }
 
     /// Decisions per episode before truncation: ceil(episode_duration_s / decision_period_s).
     #[getter]
     fn max_episode_steps(&self) -> u64 {
-        self.inner.params().max_episode_steps()
+        self.params.max_episode_steps()
     }
 
     /// (name, unit) of the three action components (the physical values -1..1 maps to).
     fn action_names(&self) -> Vec<(&'static str, &'static str)> {
-        task::action_names(self.inner.params().action_mode).to_vec()
+        task::action_names(self.params.action_mode).to_vec()
     }
 
     /// What a viewer needs to draw the current instant.
     fn render_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        render_state_dict(py, &self.inner)
+        render_state_dict(py, &*self.env()?)
     }
 
     /// Every telemetry signal now (TELEMETRY_SIGNALS), with the task's guidance.
     fn telemetry<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let r = self.inner.telemetry().ok_or_else(|| {
+        let r = self.env()?.telemetry().ok_or_else(|| {
             TetherflyError::new_err("telemetry() before the first reset(): call reset() first")
         })?;
         record_dict(py, &r, None)
@@ -235,22 +256,25 @@ impl TaskEnv {
         (self.config.clone(), self.seed)
     }
 
-    fn __getstate__(&self) -> (String, u64) {
-        (self.config.clone(), self.seed)
+    /// The snapshot (`task::TaskEnvSnapshot`, JSON): the seed sequence now.
+    fn __getstate__(&self) -> PyResult<String> {
+        to_json(&self.env()?.snapshot())
     }
 
-    fn __setstate__(&mut self, state: (String, u64)) -> PyResult<()> {
-        *self = Self::build(&state.0, state.1)?;
-        Ok(())
+    /// Takes over a snapshot of `__getstate__`: the seedless resets continue the original's
+    /// sequence.
+    fn __setstate__(&self, state: &str) -> PyResult<()> {
+        let snapshot: TaskEnvSnapshot = parse_json("TaskEnv snapshot", state)?;
+        self.env()?.restore(&snapshot).map_err(task_err)
     }
 
     fn __repr__(&self) -> String {
-        let p = self.inner.params();
+        let p = &self.params;
         format!(
             "TaskEnv(kind={:?}, action_mode={:?}, obs_dim={}, seed={})",
             p.kind,
             p.action_mode,
-            self.inner.obs_dim(),
+            task::obs_dim(p.observe_ground_station),
             self.seed
         )
     }

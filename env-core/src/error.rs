@@ -3,8 +3,15 @@
 use thiserror::Error;
 
 /// A parameter outside its allowed range, named by its path (`aircraft.mass_kg`).
+///
+/// A derived check (one that relates several fields, e.g. the stall speed against the launch
+/// speed) names the other fields it read in `inputs`, so that the message names every field
+/// the user may have to change.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("invalid parameter `{field}` = {value}: allowed {allowed}")]
+#[error(
+    "invalid parameter `{field}` = {value}: allowed {allowed}{}",
+    Self::inputs_text(inputs)
+)]
 pub struct ParamError {
     /// Dotted path of the field, e.g. `wind.mean_speed_m_s`.
     pub field: String,
@@ -12,6 +19,9 @@ pub struct ParamError {
     pub value: String,
     /// What is allowed, e.g. `(0, 100] kg`.
     pub allowed: String,
+    /// The other fields a derived check read: (dotted path, value), in the same frame as
+    /// `field` (both are prefixed by [`ParamError::within`]).
+    pub inputs: Vec<(String, String)>,
 }
 
 impl ParamError {
@@ -20,7 +30,64 @@ impl ParamError {
             field: field.into(),
             value: value.to_string(),
             allowed: allowed.into(),
+            inputs: Vec::new(),
         }
+    }
+
+    /// The error of a derived check on `field` that also read the fields `inputs` (dotted
+    /// path, value).
+    pub fn derived<V: ToString>(
+        field: impl Into<String>,
+        value: impl ToString,
+        allowed: impl Into<String>,
+        inputs: &[(&str, V)],
+    ) -> Self {
+        Self {
+            inputs: inputs
+                .iter()
+                .map(|(path, v)| ((*path).to_owned(), v.to_string()))
+                .collect(),
+            ..Self::new(field, value, allowed)
+        }
+    }
+
+    /// The same error seen from the struct that holds the failing one as `prefix`: every path
+    /// gains `prefix.` in front (`slide.mass_kg` within `ground_station` is
+    /// `ground_station.slide.mass_kg`).
+    #[must_use]
+    pub fn within(mut self, prefix: &str) -> Self {
+        self.field = format!("{prefix}.{}", self.field);
+        for (path, _) in &mut self.inputs {
+            *path = format!("{prefix}.{path}");
+        }
+        self
+    }
+
+    /// The same error with a leading `from.` of every path replaced by `to.` (the options call
+    /// the task's `mission` `params`).
+    #[must_use]
+    pub fn renamed_prefix(mut self, from: &str, to: &str) -> Self {
+        let rename = |path: &mut String| {
+            if let Some(rest) = path.strip_prefix(from).and_then(|r| r.strip_prefix('.')) {
+                *path = format!("{to}.{rest}");
+            }
+        };
+        rename(&mut self.field);
+        for (path, _) in &mut self.inputs {
+            rename(path);
+        }
+        self
+    }
+
+    fn inputs_text(inputs: &[(String, String)]) -> String {
+        if inputs.is_empty() {
+            return String::new();
+        }
+        let named: Vec<String> = inputs
+            .iter()
+            .map(|(path, v)| format!("`{path}` = {v}"))
+            .collect();
+        format!(" (derived from {})", named.join(", "))
     }
 }
 
@@ -95,5 +162,28 @@ mod tests {
         assert!(check_range("x", f64::NAN, 0.0, 1.0, "m").is_err());
         assert!(check_positive("x", 0.0, 1.0, "m").is_err());
         assert!(check_negative("x", -0.5, -1.0, "1/s").is_ok());
+    }
+
+    #[test]
+    fn a_derived_error_names_its_inputs_and_every_path_takes_the_prefix() {
+        let e = ParamError::derived(
+            "slide.target_speed_m_s",
+            9.0,
+            "at least the stall speed",
+            &[("aircraft.airframe.mass_kg", 2.4)],
+        )
+        .within("sim");
+        assert_eq!(e.field, "sim.slide.target_speed_m_s");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("`sim.slide.target_speed_m_s` = 9")
+                && msg.contains("derived from `sim.aircraft.airframe.mass_kg` = 2.4"),
+            "{msg}"
+        );
+        let e = e.within("mission").renamed_prefix("mission", "params");
+        assert_eq!(e.field, "params.sim.slide.target_speed_m_s");
+        assert_eq!(e.inputs[0].0, "params.sim.aircraft.airframe.mass_kg");
+        let plain = ParamError::new("dt_s", 1, "x").renamed_prefix("mission", "params");
+        assert_eq!(plain.field, "dt_s");
     }
 }

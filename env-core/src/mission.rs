@@ -42,7 +42,7 @@ impl MissionParams {
 
     pub fn validate(&self) -> Result<(), ParamError> {
         check_range("duration_s", self.duration_s, 0.0, 36_000.0, "s")?;
-        self.sim.validate()?;
+        self.sim.validate().map_err(|e| e.within("sim"))?;
         self.controller.validate()
     }
 }

@@ -85,10 +85,52 @@ impl SimParams {
         self.aircraft.validate()?;
         self.simplified.validate()?;
         self.tether.validate()?;
-        self.ground_station.validate()?;
+        self.ground_station
+            .validate()
+            .map_err(|e| e.within("ground_station"))?;
         self.wind.validate()?;
         self.sensors.validate()?;
-        self.launcher.validate()
+        self.launcher.validate()?;
+        self.check_line_at_rest()
+    }
+
+    /// The line paid out from the drum at rest ([`Simulation::new`]: the internal path, less
+    /// the tensioner loop at its mid-zone compression, plus the free line from the slide
+    /// pulley to the aircraft on the cradle) must lie within the winch's
+    /// [min_tether_out_m, max_tether_out_m]: checked here, naming the fields, rather than when
+    /// a reset builds the ground station.
+    fn check_line_at_rest(&self) -> Result<(), ParamError> {
+        let gs = &self.ground_station;
+        let [forward_m, up_m] = self.launcher.cradle_offset_m;
+        let free_m = forward_m.hypot(up_m);
+        let x_s0 = gs.initial_spring_compression_m();
+        let out_m = gs.internal_path_m - 2.0 * x_s0 + free_m;
+        let (lo, hi) = (gs.winch.min_tether_out_m, gs.winch.max_tether_out_m);
+        if (lo..=hi).contains(&out_m) {
+            return Ok(());
+        }
+        let (field, value) = if out_m < lo {
+            ("ground_station.winch.min_tether_out_m", lo)
+        } else {
+            ("ground_station.winch.max_tether_out_m", hi)
+        };
+        Err(ParamError::derived(
+            field,
+            value,
+            format!(
+                "{} the line out at rest, {out_m:.3} m = internal_path_m - 2 x_s0 + the {free_m:.3} \
+                 m from the slide pulley to the cradle (x_s0 = (x_s_i_m + x_s_ii_m) / 2 = \
+                 {x_s0:.3} m)",
+                if out_m < lo { "at most" } else { "at least" }
+            ),
+            &[
+                ("ground_station.internal_path_m", gs.internal_path_m),
+                ("ground_station.control.x_s_i_m", gs.control.x_s_i_m),
+                ("ground_station.control.x_s_ii_m", gs.control.x_s_ii_m),
+                ("launcher.cradle_offset_m[0]", forward_m),
+                ("launcher.cradle_offset_m[1]", up_m),
+            ],
+        ))
     }
 }
 

@@ -8,7 +8,9 @@ mod batch_support;
 use rand::Rng;
 
 use batch_support::quick_params;
-use tetherfly_core::batch::{AutoresetMode, BatchBuffers, BatchEnv, BatchError, BatchOptions};
+use tetherfly_core::batch::{
+    AutoresetMode, BatchBuffers, BatchEnv, BatchError, BatchOptions, MAX_NUM_ENVS,
+};
 use tetherfly_core::task::{FIGURE_EIGHT_ID, TaskError};
 
 fn batch(n: usize, mode: AutoresetMode, max_episode_steps: Option<u64>) -> BatchEnv {
@@ -96,9 +98,25 @@ fn bad_inputs_are_refused_before_stepping() {
     };
     let e = BatchEnv::new(&p, 0, 0, &opts(None)).unwrap_err();
     assert!(e.to_string().contains("`num_envs` = 0"), "{e}");
+    // Refused before anything is allocated (10**8 sub-envs would ask for 870 GB).
+    for n in [MAX_NUM_ENVS + 1, 100_000_000, usize::MAX] {
+        let e = BatchEnv::new(&p, n, 0, &opts(None)).unwrap_err();
+        assert!(
+            e.to_string().contains(&format!(
+                "`num_envs` = {n}: allowed an integer in [1, 65536]"
+            )),
+            "{e}"
+        );
+    }
     let e = BatchEnv::new(&p, 2, 0, &opts(Some(0))).unwrap_err();
     assert!(e.to_string().contains("`num_threads` = 0"), "{e}");
     assert!(BatchEnv::new(&p, 2, 0, &opts(None)).unwrap().num_threads() >= 1);
+    // More threads than sub-envs or cores can never work at once: capped (issue 11, item 11).
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    for (n, threads) in [(16, 1000), (3, usize::MAX), (1, 8)] {
+        let b = BatchEnv::new(&p, n, 0, &opts(Some(threads))).unwrap();
+        assert_eq!(b.num_threads(), n.min(cores), "{n} envs, {threads} threads");
+    }
 
     let mut b = batch(2, AutoresetMode::NextStep, None);
     let mut buf = BatchBuffers::new(2, b.obs_dim());

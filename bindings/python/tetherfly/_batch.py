@@ -1,18 +1,15 @@
 """Stepping a native batch (``_core.BatchEnv``) so that a failed autoreset loses nothing.
 
 A FigureEight reset flies the paper's take-off and can fail in a strong tail wind (the core
-tries 5 seeds of the sub-env's sequence before it gives up). When an autoreset inside a step
-fails, the core raises after the whole step ran, naming the lowest failing sub-env, and leaves
-every failing sub-env without an episode. :class:`BatchStepper` keeps that step: it finds the
-sub-envs left without an episode, *redraws* them (a reset with the next seed of their stream,
-up to :data:`RESET_REDRAWS` times) and returns a :class:`ResetReport`, which the vector envs put
-in that step's infos. A sub-env whose every redraw fails stays without an episode (reported as
-``reset_failed``); the next step redraws it first and raises a ``SimulationError`` naming it if
-that fails too, before anything is stepped.
-
-The core does not yet say which sub-envs lost their episode: :func:`without_episode` asks each
-one (``render_state`` has nothing to draw without an episode). The wiring step replaces it by
-the core's per-sub-env report.
+tries 5 seeds of the sub-env's sequence before it gives up). The core reports such an
+autoreset per sub-env and still returns the step: ``BatchEnv.reset_failed`` marks the sub-env
+(NEXT_STEP: a reset step with reward 0 and false flags; SAME_STEP: the ending step's results,
+its observation the final one), ``reset_errors()`` says why, and the sub-env has no episode
+(``without_episode()``). :class:`BatchStepper` *redraws* such a sub-env (a reset with the next
+seed of its stream, up to :data:`RESET_REDRAWS` times) and returns a :class:`ResetReport`,
+which the vector envs put in that step's infos. A sub-env whose every redraw fails stays
+without an episode (reported as ``reset_failed``); the next step redraws it first and raises a
+``SimulationError`` naming it if that fails too, before anything is stepped.
 """
 
 from __future__ import annotations
@@ -42,17 +39,6 @@ class ResetReport:
     errors: list[str | None] = field(default_factory=list)
 
 
-def without_episode(core: _core.BatchEnv) -> np.ndarray:
-    """Which sub-envs have no episode (never reset, or their last reset failed)."""
-    lost = np.zeros(core.num_envs, dtype=np.bool_)
-    for i in range(core.num_envs):
-        try:
-            core.render_state(i)
-        except TetherflyError:
-            lost[i] = True
-    return lost
-
-
 class BatchStepper:
     """Steps ``core`` with the seeds of ``streams``, redrawing failed autoresets."""
 
@@ -70,7 +56,7 @@ class BatchStepper:
         try:
             self.core.reset(seeds, mask)
         except TetherflyError:
-            self.pending = without_episode(self.core)
+            self.pending = self.core.without_episode()
             self.pending_any = bool(self.pending.any())
             self.started = True
             raise
@@ -97,37 +83,23 @@ class BatchStepper:
             self.pending[:] = False
             self.pending_any = False
         core = self.core
-        try:
-            core.step(actions, self.streams.next_seeds)
-        except TetherflyError as err:
-            lost = without_episode(core)
-            if not lost.any():
-                raise  # a check before stepping failed: nothing changed
-            return self._recover(lost, str(err))
+        core.step(actions, self.streams.next_seeds)
         reset = core.autoreset
         if reset.any():
+            # Every autoreset of this step consumed its sub-env's next seed, the failed ones too.
             self.streams.consumed(reset)
-        return None
+        failed = core.reset_failed
+        if not failed.any():
+            return None
+        return self._recover(failed.copy())
 
-    def _recover(self, lost: np.ndarray, message: str) -> ResetReport:
+    def _recover(self, lost: np.ndarray) -> ResetReport:
         core = self.core
-        if core.autoreset_mode == "NextStep":
-            # The failed reset replaced this step: report it as a reset step (reward 0, flags
-            # false), as a successful one would be.
-            core.rewards[lost] = 0.0
-            core.terminated[lost] = False
-            core.truncated[lost] = False
-            core.reward_terms[lost] = 0.0
-            core.termination[lost] = -1
-        core.autoreset[lost] = True
-        # Every autoreset of this step consumed its sub-env's next seed, the failed ones too.
-        self.streams.consumed(core.autoreset)
         errors: list[str | None] = [None] * core.num_envs
-        for i in np.flatnonzero(lost):
+        for i, message in core.reset_errors():
             errors[i] = message
+        # A failed reset leaves the sub-env's row at its last observation (the core's rule).
         failed, redraw_errors = self._redraw(lost)
-        if core.autoreset_mode == "SameStep":
-            core.obs[failed] = core.final_obs[failed]
         self.pending = failed.copy()
         self.pending_any = bool(failed.any())
         for i in np.flatnonzero(failed):
@@ -138,15 +110,16 @@ class BatchStepper:
         """Resets the sub-envs in ``mask`` with the next seeds of their streams, up to
         :data:`RESET_REDRAWS` times; returns those still without an episode and the last
         error of each."""
+        core = self.core
         todo = mask.copy()
-        errors: list[str | None] = [None] * self.core.num_envs
+        errors: list[str | None] = [None] * core.num_envs
         for _ in range(RESET_REDRAWS):
             try:
-                self.core.reset(self.streams.next_seeds.copy(), todo)
-            except TetherflyError as err:
-                left = without_episode(self.core) & todo
-                for i in np.flatnonzero(left):
-                    errors[i] = str(err)
+                core.reset(self.streams.next_seeds.copy(), todo)
+            except TetherflyError:
+                for i, message in core.reset_errors():
+                    errors[i] = message
+                left = core.without_episode() & todo
                 self.streams.consumed(todo)
                 todo = left
                 if not todo.any():

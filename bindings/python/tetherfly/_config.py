@@ -1,11 +1,11 @@
 """The task configuration every Python entry point shares: keyword options to the core's JSON,
-the task's spec (names, units, bounds, episode length, spaces) and the seeds.
+the task's spec (names, units, bounds, episode length, spaces: the core's ``task_spec``) and the
+seeds.
 
 ``tetherfly.envs``, ``tetherfly.vector``, ``tetherfly.sb3``, ``tetherfly.benchmark`` and
 ``tetherfly.rllib`` build their configurations here, so that an option, a seed or a space means
-the same on every path. What the core does not export yet is marked where it is defined: the
-wiring step replaces :func:`task_spec`'s probe environment by the core's spec function and the
-constants of the last section by ``_core`` exports, without touching the callers.
+the same on every path. The constants (presets, plants, the policy state's width, ...) are the
+core's exports (``tetherfly._core``); nothing here copies them.
 """
 
 from __future__ import annotations
@@ -91,8 +91,9 @@ def task_config(task_id: str, options: Mapping[str, Any]) -> str:
 
 @dataclass(frozen=True)
 class TaskSpec:
-    """What a configured task looks like from outside: the observation and action entries
-    (names, units, bounds), the episode length and the decision period."""
+    """What a configured task looks like from outside (the core's ``task_spec``): the
+    observation and action entries (names, units, bounds), the episode length, the decision
+    period, the phase a reset leaves the task in and the pattern's targets."""
 
     observation_names: tuple[str, ...]
     observation_units: tuple[str, ...]
@@ -103,17 +104,25 @@ class TaskSpec:
     #: Decisions per episode before truncation: ceil(episode_duration_s / decision_period_s).
     max_episode_steps: int
     decision_period_s: float
+    episode_duration_s: float
+    #: The phase a reset leaves the task in (a name of ``_core.PHASE_NAMES``).
+    reset_phase: str
+    #: p^I, p^II as rows (X, Y, Z) (m).
+    targets_xyz_m: np.ndarray
 
     @property
     def obs_dim(self) -> int:
         return len(self.observation_names)
 
+    @property
+    def action_dim(self) -> int:
+        return len(self.action_names)
+
     def observation_space(self) -> spaces.Box:
         return spaces.Box(self.observation_low, self.observation_high, dtype=np.float32)
 
     def action_space(self) -> spaces.Box:
-        shape = (len(self.action_names),)
-        return spaces.Box(-1.0, 1.0, shape=shape, dtype=np.float32)
+        return spaces.Box(-1.0, 1.0, shape=(self.action_dim,), dtype=np.float32)
 
     def observation_index(self, name: str) -> int:
         """The position of the observation entry ``name`` (``ValueError`` if it is absent)."""
@@ -132,31 +141,30 @@ class TaskSpec:
         return round(fps) if fps >= 1 else fps
 
 
+def _frozen(values: Any, dtype: type) -> np.ndarray:
+    a = np.array(values, dtype=dtype)
+    a.setflags(write=False)
+    return a
+
+
 @functools.lru_cache(maxsize=64)
 def task_spec(config_json: str) -> TaskSpec:
-    """The spec of the task configured by ``config_json`` (a ``TaskParams`` JSON).
-
-    The core has no spec function yet, so this asks a probe ``TaskEnv`` (constructing one does
-    not fly anything): the wiring step replaces the probe by that function.
-    """
-    probe = _core.TaskEnv(config_json, 0)
-    obs = probe.observation_names()
-    act = probe.action_names()
-    low = np.asarray(probe.observation_low(), dtype=np.float32)
-    high = np.asarray(probe.observation_high(), dtype=np.float32)
-    if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
-        raise _core.TetherflyError("the core returned non-finite observation bounds")
-    low.setflags(write=False)
-    high.setflags(write=False)
+    """The spec of the task configured by ``config_json`` (a ``TaskParams`` JSON), from the
+    core's ``task_spec`` (no environment is built)."""
+    spec = _core.task_spec(config_json)
+    obs, act = spec["observation"], spec["action"]
     return TaskSpec(
-        observation_names=tuple(n for n, _ in obs),
-        observation_units=tuple(u for _, u in obs),
-        observation_low=low,
-        observation_high=high,
-        action_names=tuple(n for n, _ in act),
-        action_units=tuple(u for _, u in act),
-        max_episode_steps=int(probe.max_episode_steps),
-        decision_period_s=float(json.loads(config_json)["decision_period_s"]),
+        observation_names=tuple(obs["names"]),
+        observation_units=tuple(obs["units"]),
+        observation_low=_frozen(obs["low"], np.float32),
+        observation_high=_frozen(obs["high"], np.float32),
+        action_names=tuple(act["names"]),
+        action_units=tuple(act["units"]),
+        max_episode_steps=int(spec["max_episode_steps"]),
+        decision_period_s=float(spec["decision_period_s"]),
+        episode_duration_s=float(spec["episode_duration_s"]),
+        reset_phase=str(spec["reset_phase"]),
+        targets_xyz_m=_frozen(spec["targets_xyz_m"], np.float64),
     )
 
 
@@ -273,27 +281,3 @@ def generator_from_state(state: dict[str, Any] | None) -> np.random.Generator | 
     bit_generator = getattr(np.random, state["bit_generator"])()
     bit_generator.state = state
     return np.random.Generator(bit_generator)
-
-
-# -- constants the core does not export yet ----------------------------------------------------
-# Each is the core's value, copied by hand; the wiring step replaces it by the `_core` export
-# named beside it (see the report of issue 12).
-
-#: Wind presets of the tasks and of ``simulate`` (``WindParams::preset`` in the core;
-#: ``_core.WIND_PRESETS``). The tasks also take "random" (a new wind each episode).
-WIND_PRESETS = ("calm", "front", "side", "gusty")
-#: Plants (``PlantKind`` in the core; ``_core.PLANTS``).
-PLANTS = ("6dof", "simplified")
-#: Width of the reference policy's state per environment: phase, active target, turn latch
-#: (``HighLevelState`` in the core; ``_core.POLICY_STATE_DIM``).
-POLICY_STATE_DIM = 3
-#: The heavier 2 mm tether (``TetherParams::two_mm`` in the core; ``_core.TETHER_PRESETS``).
-TETHER_2MM = {
-    "diameter_m": 0.002,
-    "axial_stiffness_n": 155000.0,
-    "unit_damping_n_s": 118.0,
-    "linear_density_kg_m": 0.00305,
-}
-#: The phase a reset leaves each task in (the batch does not write ``phase`` on a reset;
-#: ``_core.task_spec(...)["reset_phase"]``).
-RESET_PHASE = {FIGURE_EIGHT_ID: "transition", TAKEOFF_FIGURE_EIGHT_ID: "waiting_on_slide"}

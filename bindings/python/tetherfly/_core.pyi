@@ -32,6 +32,7 @@ __all__ = [
     "FLIGHT_METRIC_NAMES",
     "MODEL_VERSION",
     "AUTORESET_MODES",
+    "MAX_NUM_ENVS",
     "BATCH_OUTPUTS",
     "task_config",
     "task_spec",
@@ -81,6 +82,8 @@ FLIGHT_METRIC_NAMES: list[str]
 MODEL_VERSION: int
 #: gymnasium's ``AutoresetMode`` values.
 AUTORESET_MODES: list[str]
+#: The most sub-envs of one ``BatchEnv`` (``num_envs`` is refused above it).
+MAX_NUM_ENVS: int
 #: The batch outputs: one dict per output with ``name``, ``dtype`` (numpy's name), ``shape``
 #: per sub-env (``()``, ``("obs_dim",)`` or ``(len(REWARD_TERM_NAMES),)``) and ``doc``.
 BATCH_OUTPUTS: list[dict[str, Any]]
@@ -114,8 +117,9 @@ def simulate(config_json: str, seed: int) -> dict[str, Any]:
 class TaskEnv:
     """One environment instance (its RNG and its simulation).
 
-    Pickles as (config, seed): unpickling builds a fresh instance, so the episode in progress
-    restarts at the next reset().
+    Pickles as its constructor arguments and its snapshot (the seed sequence): a copy's
+    seedless resets continue the original's sequence; it has no episode until its next reset.
+    A call while another thread's call on the same env runs raises ``TetherflyError``.
     """
 
     def __new__(cls, config_json: str, seed: int) -> TaskEnv: ...
@@ -143,8 +147,10 @@ class TaskEnv:
     def config(self) -> str:
         """The validated TaskParams JSON."""
     def __getnewargs__(self) -> tuple[str, int]: ...
-    def __getstate__(self) -> tuple[str, int]: ...
-    def __setstate__(self, state: tuple[str, int]) -> None: ...
+    def __getstate__(self) -> str:
+        """The snapshot (JSON): the seed sequence now."""
+    def __setstate__(self, state: str) -> None:
+        """Takes over a snapshot of ``__getstate__``."""
 
 @final
 class ReferencePolicy:
@@ -169,8 +175,12 @@ class BatchEnv:
     ``"Disabled"`` (gymnasium's ``AutoresetMode`` values). The output arrays (``obs``,
     ``rewards``, ...: ``BATCH_OUTPUTS``) are allocated once and overwritten by every
     ``reset``/``step``: copy what must outlive the next call. With ``record_episodes`` every
-    ended episode's summary and flight metrics are kept for ``take_episodes``. Pickles as its
-    constructor arguments (a fresh batch).
+    ended episode's summary and flight metrics are kept for ``take_episodes``. ``num_envs`` is
+    at most 65536; ``num_threads`` is capped at the sub-envs and the machine's cores. A failed
+    autoreset is reported per sub-env (``reset_failed``, ``reset_errors()``), not raised.
+    Pickles as its constructor arguments and the sub-envs' seed sequences (a fresh batch that
+    continues them). A call while another thread's call on the same batch runs raises
+    ``TetherflyError``.
     """
 
     def __new__(
@@ -213,6 +223,12 @@ class BatchEnv:
         thread pool; as `ReferencePolicy.predict`: (actions float32 (m, 3), state float64 (m, 3))."""
     def render_state(self, index: int) -> dict[str, Any]:
         """What a viewer needs to draw sub-env `index` (as `TaskEnv.render_state()`)."""
+    def reset_errors(self) -> list[tuple[int, str]]:
+        """The resets that failed in the last call (`reset` or an autoreset of `step`): a list of
+        (sub-env, the core's message), by sub-env. Those sub-envs have no episode."""
+    def without_episode(self) -> npt.NDArray[np.bool_]:
+        """bool (n,): the sub-envs without an episode (never reset, or their last reset failed);
+        stepping the batch is refused until each is reset."""
     def telemetry(self, signals: list[str] | None = None) -> dict[str, npt.NDArray[np.float64]]:
         """The telemetry signals named in `signals` (all of TELEMETRY_SIGNALS if None) of every
         sub-env now, in one call: {name: float64 (n,) or (n, 3)}; NaN rows for sub-envs without
@@ -253,12 +269,19 @@ class BatchEnv:
     def final_obs(self) -> npt.NDArray[np.float32]:
         """n x d, SameStep only: the last observation of the episodes that ended in this step."""
     @property
+    def reset_failed(self) -> npt.NDArray[np.bool_]:
+        """The autoreset of this step failed (the FigureEight take-off failed for every seed
+        tried): the sub-env has no episode, its obs row is its last observation; reset it (the
+        message is in reset_errors())."""
+    @property
     def active_zone(self) -> npt.NDArray[np.int8]:
         """Deprecated: the active target as the observation's sign code (+1 p^I, -1 p^II)."""
     @property
     def num_envs(self) -> int: ...
     @property
-    def num_threads(self) -> int: ...
+    def num_threads(self) -> int:
+        """The threads used: the constructor's `num_threads` (default: the machine's cores),
+        capped at the sub-envs and the machine's available parallelism."""
     @property
     def obs_dim(self) -> int: ...
     @property
@@ -273,7 +296,6 @@ class BatchEnv:
     def config(self) -> str:
         """The validated TaskParams JSON."""
     def __getnewargs__(self) -> tuple[str, int, int, int | None, str, int | None, bool]: ...
-    def __getstate__(self) -> tuple[str, int, int, int | None, str, int | None, bool]: ...
-    def __setstate__(
-        self, state: tuple[str, int, int, int | None, str, int | None, bool]
-    ) -> None: ...
+    def __getstate__(self) -> str:
+        """The sub-envs' snapshots (a JSON list): their seed sequences now."""
+    def __setstate__(self, state: str) -> None: ...

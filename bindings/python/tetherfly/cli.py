@@ -21,8 +21,7 @@ from typing import Any
 from tqdm import tqdm
 
 from tetherfly import _args
-from tetherfly._config import PLANTS, WIND_PRESETS
-from tetherfly._core import TetherflyError
+from tetherfly._core import PLANTS, WIND_PRESETS, TetherflyError
 
 
 class UserError(Exception):

@@ -14,13 +14,12 @@ from typing import Any
 import numpy as np
 
 from tetherfly import _core
-from tetherfly._config import POLICY_STATE_DIM
 from tetherfly._core import ParameterError
 
 __all__ = ["STATE_DIM", "BatchPolicy", "ReferencePolicy"]
 
 #: Width of the controller state per environment (phase code, target code, turn-latch code).
-STATE_DIM = POLICY_STATE_DIM
+STATE_DIM = _core.POLICY_STATE_DIM
 
 #: A batched policy, as the benchmark and the RLlib adapter run them: ``(obs (n, obs_dim),
 #: state, episode_start (n,)) -> (actions (n, 3), state)``; ``state`` is the policy's own (None

@@ -38,6 +38,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv, VectorWrapper
 
+from tetherfly import _core
 from tetherfly._config import FIGURE_EIGHT_ID, TAKEOFF_FIGURE_EIGHT_ID, task_config
 from tetherfly._core import ParameterError
 from tetherfly.policy import BatchPolicy
@@ -129,7 +130,8 @@ def make_env(env_id: str, env_config: dict[str, Any]) -> VectorEnv:
     ``decision_period_s`` say, as ``gym.make``'s TimeLimit. (Unpickling
     it in a worker imports ``tetherfly``, which registers the gymnasium ids there.)"""
     config = dict(env_config)
-    num_envs = int(config.pop("num_envs", 1))
+    # The batch checks the count (an int in [1, _core.MAX_NUM_ENVS], named num_envs).
+    num_envs = config.pop("num_envs", 1)
     options, runner = split_env_config(config)
     env = gym.make_vec(
         env_id,
@@ -184,6 +186,12 @@ def ppo_config(
     from ray.rllib.core.rl_module.default_model_config import DefaultModelConfig
 
     validate_env_config(env_id, env_config)
+    n = num_envs_per_env_runner
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= _core.MAX_NUM_ENVS:
+        raise ParameterError(
+            f"num_envs_per_env_runner: expected an int in [1, {_core.MAX_NUM_ENVS}] (the "
+            f"num_envs of each runner's native batch), got {n!r}"
+        )
     if num_cpus_per_env_runner < 1:
         raise ParameterError(
             f"num_cpus_per_env_runner must be >= 1, got {num_cpus_per_env_runner!r}"

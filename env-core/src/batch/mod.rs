@@ -44,8 +44,8 @@ pub use pool::{CALLER_SPIN_S, WorkerPool};
 use crate::controller::{HighLevelState, Target};
 use crate::error::ParamError;
 use crate::task::{
-    ACTION_DIM, ActionValue, ReferencePolicy, StepOutcome, TaskEnv, TaskError, TaskParams,
-    TerminationCause, check_action,
+    ACTION_DIM, ActionValue, ReferencePolicy, StepOutcome, TaskEnv, TaskEnvSnapshot, TaskError,
+    TaskParams, TerminationCause, check_action,
 };
 use outputs::Record;
 
@@ -55,6 +55,12 @@ use outputs::Record;
 /// gains. The measured crossover, on the reference machine with and without other work between
 /// calls, is in docs/performance.md ("Threads").
 pub const SERIAL_TICKS_THRESHOLD: u64 = 40;
+
+/// The most sub-envs one batch holds. Each costs about 9 kB before its first reset and more
+/// with its episode (docs/performance.md, "Memory"); the bound refuses a mistyped count (10**8
+/// would ask for 870 GB) before anything is allocated, and stays far above what one process
+/// steps usefully (the throughput saturates at a few hundred sub-envs per core).
+pub const MAX_NUM_ENVS: usize = 65_536;
 
 /// Below this many observations [`BatchEnv::predict_reference`] runs serially: one policy
 /// evaluation costs far less than a dispatch to the workers.
@@ -116,6 +122,12 @@ pub enum BatchError {
     },
     #[error("cannot start the thread pool: {0}")]
     ThreadPool(String),
+    /// A step of a sub-env whose last reset failed (checked before anything is stepped).
+    #[error(
+        "sub-env {index} has no episode: its last reset failed ({cause}); reset it (a reset \
+         with a mask) before stepping"
+    )]
+    NoEpisode { index: usize, cause: String },
 }
 
 fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), BatchError> {
@@ -150,6 +162,8 @@ pub struct BatchOptions {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Status {
     NotReset,
+    /// Its last reset (or autoreset) failed: no episode until a reset succeeds.
+    ResetFailed,
     Running,
     /// Its episode ended: NEXT_STEP resets it at the next step, DISABLED refuses to step it.
     Ended,
@@ -165,6 +179,11 @@ struct Slot {
     /// The error of the last call, if it failed for this sub-env (kept here rather than
     /// collected, so that a step allocates nothing).
     error: Option<TaskError>,
+    /// Why its last reset failed, while it has no episode because of it (reported by
+    /// [`BatchEnv::reset_errors`] after the call that failed).
+    reset_error: Option<TaskError>,
+    /// Whether `reset_error` is new in the last call.
+    reset_failed_now: bool,
     /// The seed of the reset that started the episode in progress, if one was given.
     reset_seed: Option<u64>,
     /// The episode's return so far.
@@ -175,14 +194,28 @@ struct Slot {
 
 impl Slot {
     /// Resets the sub-env with `seed` (`None`: its seed sequence) and writes its first
-    /// observation into `row`; a failed reset leaves it without an episode.
-    fn reset(&mut self, seed: Option<u64>, row: &mut [f32]) -> Result<(), TaskError> {
-        self.status = Status::NotReset;
-        row.copy_from_slice(self.env.reset(seed)?);
-        self.status = Status::Running;
-        self.reset_seed = seed;
-        self.episode_return = 0.0;
-        Ok(())
+    /// observation into `row`; a failed reset leaves it without an episode (its row is then
+    /// its last observation) and keeps the error for [`BatchEnv::reset_errors`]. True if the
+    /// reset succeeded.
+    fn reset(&mut self, seed: Option<u64>, row: &mut [f32]) -> bool {
+        self.reset_failed_now = false;
+        match self.env.reset(seed) {
+            Ok(obs) => {
+                row.copy_from_slice(obs);
+                self.status = Status::Running;
+                self.reset_seed = seed;
+                self.episode_return = 0.0;
+                self.reset_error = None;
+                true
+            }
+            Err(e) => {
+                row.copy_from_slice(self.env.observation());
+                self.status = Status::ResetFailed;
+                self.reset_error = Some(e);
+                self.reset_failed_now = true;
+                false
+            }
+        }
     }
 
     /// The summary of the episode that just ended, when recording.
@@ -217,17 +250,20 @@ impl Record {
             phase: out.phase.code(),
             active_target: Target::code(Some(out.active_target)),
             autoreset: false,
+            reset_failed: false,
         }
     }
 
-    /// A NEXT_STEP reset step: reward 0, flags false, no termination, the reset's state.
-    fn of_reset(env: &TaskEnv) -> Self {
+    /// A NEXT_STEP reset step: reward 0, flags false, no termination, the reset's state (or,
+    /// if the reset failed, `reset_failed` and no state: time 0, target -1).
+    fn of_reset(env: &TaskEnv, failed: bool) -> Self {
         Self {
             termination: -1,
             t_s: env.time_s(),
             phase: env.phase().map_or(0, |p| p.code()),
             active_target: Target::code(env.active_target()),
             autoreset: true,
+            reset_failed: failed,
             ..Self::default()
         }
     }
@@ -249,21 +285,27 @@ pub struct BatchEnv {
 }
 
 impl BatchEnv {
-    /// `num_envs` >= 1 sub-envs of `params`, sub-env i seeded `seed + i` (wrapping). No
-    /// episode yet: call [`BatchEnv::reset`].
+    /// `num_envs` in [1, [`MAX_NUM_ENVS`]] sub-envs of `params`, sub-env i seeded `seed + i`
+    /// (wrapping modulo 2^64). No episode yet: call [`BatchEnv::reset`]. `opts.num_threads`
+    /// is capped at the useful count ([`WorkerPool::new`]).
     pub fn new(
         params: &TaskParams,
         num_envs: usize,
         seed: u64,
         opts: &BatchOptions,
     ) -> Result<Self, BatchError> {
-        if num_envs == 0 {
-            return Err(ParamError::new("num_envs", 0, "an integer >= 1").into());
+        if !(1..=MAX_NUM_ENVS).contains(&num_envs) {
+            return Err(ParamError::new(
+                "num_envs",
+                num_envs,
+                format!("an integer in [1, {MAX_NUM_ENVS}]"),
+            )
+            .into());
         }
         if opts.max_episode_steps == Some(0) {
             return Err(ParamError::new("max_episode_steps", 0, "an integer >= 1").into());
         }
-        let pool = WorkerPool::new(opts.num_threads)?;
+        let pool = WorkerPool::new(opts.num_threads, num_envs)?;
         let mut first =
             TaskEnv::new(params, seed).map_err(|source| BatchError::Env { index: 0, source })?;
         first.set_recording(opts.record_episodes);
@@ -275,6 +317,8 @@ impl BatchEnv {
             status: Status::NotReset,
             record: Record::default(),
             error: None,
+            reset_error: None,
+            reset_failed_now: false,
             reset_seed: None,
             episode_return: 0.0,
             episodes: Vec::new(),
@@ -356,6 +400,11 @@ impl BatchEnv {
 
     /// As [`BatchEnv::reset`] with one seed per sub-env (`None`: continue its sequence). An
     /// episode in progress is dropped (it is not logged).
+    ///
+    /// Every masked sub-env is reset, whatever the others do; if some resets failed (the
+    /// FigureEight take-off failing for every seed tried), the error names the lowest failing
+    /// sub-env, each failing one is left without an episode ([`BatchEnv::without_episode`])
+    /// and [`BatchEnv::reset_errors`] lists them all.
     pub fn reset_with_seeds(
         &mut self,
         seeds: &[Option<u64>],
@@ -370,10 +419,13 @@ impl BatchEnv {
         }
         let dim = self.dim;
         let job = |(i, (slot, row)): (usize, (&mut Slot, &mut [f32]))| {
+            slot.reset_failed_now = false;
             if mask.is_some_and(|m| !m[i]) {
                 return;
             }
-            slot.error = slot.reset(seeds[i], row).err();
+            if !slot.reset(seeds[i], row) {
+                slot.error = slot.reset_error.clone();
+            }
         };
         let count = mask.map_or(n, |m| m.iter().filter(|x| **x).count());
         // A reset runs the reference take-off (FigureEight): many ticks, worth a thread each.
@@ -408,10 +460,14 @@ impl BatchEnv {
     /// `reset_seeds[i]`); otherwise an autoreset continues the sub-env's seed sequence.
     ///
     /// Errors, checked before anything is stepped (so an error changes nothing): wrong buffer
-    /// lengths, a non-finite action (naming the sub-env), a sub-env never reset, and in
-    /// DISABLED mode a sub-env whose episode has ended. A reset failure during an autoreset
-    /// (the FigureEight reference take-off failing for every seed tried) is returned after the
-    /// step, naming the lowest failing sub-env; that sub-env then needs a reset.
+    /// lengths, a non-finite action (naming the sub-env), a sub-env never reset or whose last
+    /// reset failed, and in DISABLED mode a sub-env whose episode has ended.
+    ///
+    /// An autoreset that fails (the FigureEight reference take-off failing for every seed
+    /// tried) is not an error of the step: every sub-env's results are written, the failing
+    /// sub-env's `reset_failed` is set (NEXT_STEP: a reset step with reward 0 and both flags
+    /// false; SAME_STEP: the ending step's results, its obs row the final observation), it
+    /// has no episode until a reset succeeds, and [`BatchEnv::reset_errors`] says why.
     pub fn step<T: ActionValue>(
         &mut self,
         actions: &[T],
@@ -438,6 +494,15 @@ impl BatchEnv {
             }
             match (slot.status, self.mode) {
                 (Status::NotReset, _) => return env_err(TaskError::NotReset),
+                (Status::ResetFailed, _) => {
+                    return Err(BatchError::NoEpisode {
+                        index: i,
+                        cause: slot
+                            .reset_error
+                            .as_ref()
+                            .map_or_else(String::new, ToString::to_string),
+                    });
+                }
                 (Status::Ended, AutoresetMode::Disabled) => {
                     return env_err(TaskError::EpisodeOver);
                 }
@@ -463,6 +528,44 @@ impl BatchEnv {
             slot.record.write(i, out);
         }
         self.first_error()
+    }
+
+    /// The resets that failed in the last call ([`BatchEnv::reset`] or an autoreset of
+    /// [`BatchEnv::step`]): (sub-env, why), by sub-env.
+    pub fn reset_errors(&self) -> Vec<(usize, &TaskError)> {
+        self.slots
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.reset_failed_now)
+            .filter_map(|(i, s)| s.reset_error.as_ref().map(|e| (i, e)))
+            .collect()
+    }
+
+    /// Whether sub-env `i` has no episode: never reset, or its last reset failed.
+    pub fn without_episode(&self, i: usize) -> bool {
+        self.slots
+            .get(i)
+            .is_some_and(|s| matches!(s.status, Status::NotReset | Status::ResetFailed))
+    }
+
+    /// Every sub-env's snapshot ([`TaskEnv::snapshot`]): with the constructor arguments, what
+    /// a copy needs to continue the batch's seed sequences.
+    pub fn snapshots(&self) -> Vec<TaskEnvSnapshot> {
+        self.slots.iter().map(|s| s.env.snapshot()).collect()
+    }
+
+    /// Takes over the snapshots of [`BatchEnv::snapshots`], one per sub-env (each as
+    /// [`TaskEnv::restore`]: no episode until the next reset).
+    pub fn restore(&mut self, snapshots: &[TaskEnvSnapshot]) -> Result<(), BatchError> {
+        check_len("snapshots", self.slots.len(), snapshots.len())?;
+        for (i, (slot, snap)) in self.slots.iter_mut().zip(snapshots).enumerate() {
+            slot.env
+                .restore(snap)
+                .map_err(|source| BatchError::Env { index: i, source })?;
+            slot.status = Status::NotReset;
+            slot.reset_error = None;
+        }
+        Ok(())
     }
 
     /// The summaries of the episodes that ended since the last call, sub-env by sub-env
@@ -521,7 +624,8 @@ type StepItem<'a> = (
 type PolicyItem<'a> = (usize, ((&'a [f32], &'a mut HighLevelState), &'a mut [f32]));
 
 /// One sub-env's part of [`BatchEnv::step`]: writes its observation row (and its final row in
-/// SAME_STEP), its record and, when an episode ends and the batch records, its summary.
+/// SAME_STEP), its record and, when an episode ends and the batch records, its summary. An
+/// autoreset that fails sets the record's `reset_failed` (see [`BatchEnv::step`]).
 #[allow(clippy::too_many_arguments)]
 fn step_slot(
     index: usize,
@@ -533,10 +637,11 @@ fn step_slot(
     row: &mut [f32],
     final_row: &mut [f32],
 ) -> Result<(), TaskError> {
+    slot.reset_failed_now = false;
     if slot.status == Status::Ended {
         // NEXT_STEP: the pending reset replaces this step (the action is ignored).
-        slot.reset(reset_seed, row)?;
-        slot.record = Record::of_reset(&slot.env);
+        let failed = !slot.reset(reset_seed, row);
+        slot.record = Record::of_reset(&slot.env, failed);
         return Ok(());
     }
     let outcome = slot.env.step(action)?;
@@ -553,7 +658,7 @@ fn step_slot(
     if same_step {
         final_row.copy_from_slice(slot.env.observation());
         slot.record.autoreset = true;
-        slot.reset(reset_seed, row)?;
+        slot.record.reset_failed = !slot.reset(reset_seed, row);
     } else {
         row.copy_from_slice(slot.env.observation());
     }

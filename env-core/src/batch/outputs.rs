@@ -40,6 +40,8 @@ macro_rules! for_each_batch_output {
             autoreset: bool, one;
             /// n x d, SAME_STEP only: the last observation of the episodes that ended in this step (other rows unchanged).
             final_obs: f32, obs;
+            /// The autoreset of this step failed (the FigureEight take-off failed for every seed tried): the sub-env has no episode, its obs row is its last observation; reset it (the message is in reset_errors()).
+            reset_failed: bool, one;
         }
     };
 }
@@ -174,6 +176,7 @@ pub(super) struct Record {
     pub phase: u8,
     pub active_target: i8,
     pub autoreset: bool,
+    pub reset_failed: bool,
 }
 
 macro_rules! write_record {

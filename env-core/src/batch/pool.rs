@@ -33,18 +33,24 @@ pub struct WorkerPool {
 pub const CALLER_SPIN_S: f64 = 2e-4;
 
 impl WorkerPool {
-    /// `num_threads` >= 1 (the calling thread included); `None` takes the machine's available
-    /// parallelism.
-    pub fn new(num_threads: Option<usize>) -> Result<Self, ParamError> {
-        let num_threads = match num_threads {
+    /// `num_threads` >= 1 requested (the calling thread included); `None` takes the machine's
+    /// available parallelism. The pool runs at most `useful` threads (a batch's sub-envs: one
+    /// item each) and at most the machine's available parallelism
+    /// (`std::thread::available_parallelism`, which honours cgroup CPU quotas): threads beyond
+    /// either can never work at once, and each costs a wake-up per call (1000 threads made a
+    /// 16-env step take 0.3 s). [`WorkerPool::num_threads`] is the count used; the results do
+    /// not depend on it.
+    pub fn new(num_threads: Option<usize>, useful: usize) -> Result<Self, ParamError> {
+        let available = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+        let requested = match num_threads {
             Some(0) => {
                 return Err(ParamError::new("num_threads", 0, "an integer >= 1"));
             }
             Some(n) => n,
-            None => std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
+            None => available,
         };
         Ok(Self {
-            num_threads,
+            num_threads: requested.min(available).min(useful.max(1)),
             pool: None,
         })
     }

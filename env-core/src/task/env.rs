@@ -1,6 +1,7 @@
 //! [`TaskEnv`]: one environment instance: its simulation, its RNGs and the task's state.
 
 use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
 
 use super::action::{ActionValue, Command, check_action};
 use super::observation::{MAX_OBS_DIM, obs_dim, write_observation};
@@ -8,6 +9,7 @@ use super::params::{TaskKind, TaskParams};
 use super::reward::{RewardAccumulator, RewardTerms};
 use super::{TaskError, TerminationCause};
 use crate::controller::{CONTROL_PERIOD_S, LowLevelController, Pattern, Phase, References, Target};
+use crate::error::ParamError;
 use crate::measurements::OnboardMeasurements;
 use crate::metrics::{FlightMetrics, Recorder};
 use crate::mission::{ClosedLoop, MissionEvents, SampledSystem};
@@ -22,6 +24,23 @@ pub const MAX_RESET_ATTEMPTS: u32 = 5;
 /// A FigureEight reset fails if the reference controller has not reached the safe altitude
 /// after this long (s); it does so in about 4 s in the paper's conditions.
 pub const MAX_TAKEOFF_S: f64 = 60.0;
+
+/// The state a copy of a [`TaskEnv`] takes over besides its parameters ([`TaskEnv::snapshot`]),
+/// in a serde form that pickles and unpickles across processes. `format` numbers the layout:
+/// a later format adds the episode in progress (an exact mid-episode copy) beside the seed
+/// sequence, and [`TaskEnv::restore`] refuses a format it does not know.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskEnvSnapshot {
+    pub format: u32,
+    /// The PCG64 seed sequence (its 128-bit state and increment).
+    pub seed_sequence: SimRng,
+}
+
+impl TaskEnvSnapshot {
+    /// The format this version writes and reads.
+    pub const FORMAT: u32 = 1;
+}
 
 /// What one step returns besides the observation (read with [`TaskEnv::observation`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -96,8 +115,7 @@ pub struct TaskEnv {
 impl TaskEnv {
     /// Validates the parameters; no episode yet (call [`TaskEnv::reset`]).
     pub fn new(params: &TaskParams, seed: u64) -> Result<Self, TaskError> {
-        let params = params.clone().normalized();
-        params.validate()?;
+        let params = params.checked()?;
         // Built once to check that the controller's parameters are consistent.
         LowLevelController::new(&params.mission.controller.low)?;
         Ok(Self {
@@ -493,6 +511,39 @@ impl TaskEnv {
     /// a policy must not read it).
     pub fn simulation(&self) -> Option<&Simulation> {
         self.episode.as_ref().map(|e| e.system.sim())
+    }
+
+    /// The seed sequence now: where the next seedless reset draws its episode seed.
+    pub fn seed_sequence(&self) -> &SimRng {
+        &self.seed_seq
+    }
+
+    /// What a copy takes over besides the parameters: today the seed sequence, so that the
+    /// copy's seedless resets draw the episodes this instance's would; not the episode in
+    /// progress (a copy starts without one: reset it).
+    pub fn snapshot(&self) -> TaskEnvSnapshot {
+        TaskEnvSnapshot {
+            format: TaskEnvSnapshot::FORMAT,
+            seed_sequence: self.seed_seq.clone(),
+        }
+    }
+
+    /// Takes over a [`TaskEnv::snapshot`] (of an instance with the same parameters, or
+    /// another): the episode in progress, if any, is dropped. A snapshot of another format is
+    /// refused by name.
+    pub fn restore(&mut self, snapshot: &TaskEnvSnapshot) -> Result<(), TaskError> {
+        if snapshot.format != TaskEnvSnapshot::FORMAT {
+            return Err(ParamError::new(
+                "snapshot.format",
+                snapshot.format,
+                format!("{} (this version's)", TaskEnvSnapshot::FORMAT),
+            )
+            .into());
+        }
+        self.seed_seq = snapshot.seed_sequence.clone();
+        self.episode = None;
+        self.obs = [0.0; MAX_OBS_DIM];
+        Ok(())
     }
 
     /// Records the flight metrics of every episode from the next reset on (off by default: it

@@ -88,7 +88,8 @@ fn merge(base: &mut Value, over: &Value) {
     }
 }
 
-/// `base` with the object `over` merged into it, through its serde form.
+/// `base` with the object `over` merged into it, through its serde form. A field of the wrong
+/// type or an unknown one is named by its path under `field` (`options.params.sim.dt_s`).
 fn deep_override<T>(field: &str, base: &T, over: &Value, what: &str) -> Result<T, ParamError>
 where
     T: serde::Serialize + for<'de> Deserialize<'de>,
@@ -103,7 +104,15 @@ where
     let mut v = serde_json::to_value(base)
         .map_err(|e| ParamError::new(field, e, format!("serialisable {what}")))?;
     merge(&mut v, over);
-    T::deserialize(v).map_err(|e| ParamError::new(field, e, format!("fields of {what}")))
+    serde_path_to_error::deserialize(v).map_err(|e| {
+        let path = e.path().to_string();
+        let at = if path == "." {
+            field.to_owned()
+        } else {
+            format!("{field}.{path}")
+        };
+        ParamError::new(at, e.inner(), format!("fields of {what} of their types"))
+    })
 }
 
 fn sensors_option(key: &str, v: &Value) -> Result<SensorParams, ParamError> {
@@ -179,9 +188,9 @@ pub fn task_config(task_id: &str, options_json: &str) -> Result<TaskParams, Para
             other => return Err(unknown(other, &TASK_OPTION_KEYS)),
         }
     }
-    let p = p.normalized();
-    p.validate()?;
-    Ok(p)
+    // The options call the task's `mission` `params`: errors name the user's fields.
+    let named = |e: ParamError| e.renamed_prefix("mission", "options.params");
+    p.checked().map_err(named)
 }
 
 /// The paper's mission (`MissionParams::default()`) with the options of `simulate()` applied
@@ -282,14 +291,73 @@ mod tests {
                 "options.decision_period_s",
             ),
             (r#"{"sensors": "perfect"}"#, "options.sensors"),
-            (r#"{"params": {"sim": {"dt": 0.001}}}"#, "options.params"),
-            (r#"{"reward": {"bonus": 1}}"#, "options.reward"),
+            (
+                r#"{"params": {"sim": {"dt": 0.001}}}"#,
+                "options.params.sim.dt",
+            ),
+            (
+                r#"{"params": {"sim": {"dt_s": "1.0"}}}"#,
+                "options.params.sim.dt_s",
+            ),
+            (
+                r#"{"params": {"sim": {"tether": {"lumped_segments": 1.5}}}}"#,
+                "options.params.sim.tether.lumped_segments",
+            ),
+            (r#"{"params": 3}"#, "options.params"),
+            (r#"{"reward": {"bonus": 1}}"#, "options.reward.bonus"),
+            (
+                r#"{"params": {"sim": {"dt_s": 0.5}}}"#,
+                "options.params.sim.dt_s",
+            ),
+            (
+                r#"{"params": {"sim": {"ground_station": {"slide": {"mass_kg": -1}}}}}"#,
+                "options.params.sim.ground_station.slide.mass_kg",
+            ),
             ("[1, 2]", "options"),
         ] {
             let e = task_config(FIGURE_EIGHT_ID, opts).unwrap_err();
             assert_eq!(e.field, field, "{opts}: {e}");
         }
         assert!(task_config("tetherfly/Other-v0", "{}").is_err());
+    }
+
+    #[test]
+    fn the_missions_own_wind_plant_sensors_and_duration_are_refused_with_a_pointer() {
+        for (opts, field, pointer) in [
+            (
+                r#"{"params": {"sim": {"wind": {"mean_speed_m_s": 20}}}}"#,
+                "options.params.sim.wind.mean_speed_m_s",
+                "`wind` option",
+            ),
+            (
+                r#"{"params": {"sim": {"plant": "simplified"}}}"#,
+                "options.params.sim.plant",
+                "`plant` option",
+            ),
+            (
+                r#"{"params": {"sim": {"sensors": {"airspeed_noise_m_s": 1}}}}"#,
+                "options.params.sim.sensors.airspeed_noise_m_s",
+                "`sensors` option",
+            ),
+            (
+                r#"{"params": {"duration_s": 30}}"#,
+                "options.params.duration_s",
+                "`episode_duration_s` option",
+            ),
+        ] {
+            let e = task_config(FIGURE_EIGHT_ID, opts).unwrap_err();
+            assert_eq!(e.field, field, "{opts}: {e}");
+            assert!(e.to_string().contains(pointer), "{e}");
+        }
+        // The same values through their own options are fine, and a config round-trips.
+        let p = task_config(
+            FIGURE_EIGHT_ID,
+            r#"{"plant": "simplified", "sensors": "prototype", "wind": "front",
+                "episode_duration_s": 30}"#,
+        )
+        .unwrap();
+        let again: TaskParams = serde_json::from_str(&serde_json::to_string(&p).unwrap()).unwrap();
+        assert!(again.check_single_sources().is_ok());
     }
 
     #[test]
@@ -325,8 +393,11 @@ mod tests {
         let p = mission_config(r#"{"sim": {"plant": "simplified"}, "plant": "6dof"}"#).unwrap();
         assert_eq!(p.sim.plant, PlantKind::SixDof);
         for (opts, field) in [
-            (r#"{"sim": {"aircraft": {"cm0": 1}}}"#, "options.sim"),
-            (r#"{"controller": {"hgih": {}}}"#, "options.controller"),
+            (
+                r#"{"sim": {"aircraft": {"cm0": 1}}}"#,
+                "options.sim.aircraft.cm0",
+            ),
+            (r#"{"controller": {"hgih": {}}}"#, "options.controller.hgih"),
             (r#"{"controller": 3}"#, "options.controller"),
         ] {
             assert_eq!(mission_config(opts).unwrap_err().field, field, "{opts}");

@@ -6,6 +6,7 @@ use std::f64::consts::FRAC_PI_2;
 use rand::Rng;
 use serde::de::{self, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use serde_json::Value;
 
 use super::reward::RewardParams;
 use crate::controller::{CONTROL_PERIOD_S, Phase};
@@ -449,8 +450,72 @@ impl TaskParams {
         self
     }
 
+    /// The parameters an env runs with: the single sources checked
+    /// ([`TaskParams::check_single_sources`]), normalized ([`TaskParams::normalized`]) and
+    /// validated ([`TaskParams::validate`]).
+    pub fn checked(&self) -> Result<Self, ParamError> {
+        self.check_single_sources()?;
+        let p = self.clone().normalized();
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// Refuses the mission's own settings that the task replaces, naming them with a pointer
+    /// to the task's (one place for each setting): `mission.sim.wind` (the task's `wind` sets
+    /// every episode's), `mission.duration_s` (the task's `episode_duration_s`), and a
+    /// `mission.sim.plant` or `mission.sim.sensors` other than the default that differs from
+    /// the task's `plant` / `sensors` ([`TaskParams::normalized`] copies those). A field that
+    /// differs is named down to its leaf (`mission.sim.wind.mean_speed_m_s`).
+    pub fn check_single_sources(&self) -> Result<(), ParamError> {
+        let defaults = MissionParams::default();
+        let sim = &self.mission.sim;
+        let own = |name: &str, option: &str, value: Value, default: Value| {
+            first_difference(&value, &default, &format!("mission.{name}")).map(|(path, v)| {
+                ParamError::new(
+                    path,
+                    v,
+                    format!(
+                        "unset: the task sets it from its `{option}` option (give the value \
+                         there)"
+                    ),
+                )
+            })
+        };
+        let d = &defaults.sim;
+        let checks = [
+            ("sim.wind", "wind", true, json(&sim.wind), json(&d.wind)),
+            (
+                "duration_s",
+                "episode_duration_s",
+                true,
+                json(&self.mission.duration_s),
+                json(&defaults.duration_s),
+            ),
+            (
+                "sim.plant",
+                "plant",
+                sim.plant != self.plant,
+                json(&sim.plant),
+                json(&d.plant),
+            ),
+            (
+                "sim.sensors",
+                "sensors",
+                sim.sensors != self.sensors,
+                json(&sim.sensors),
+                json(&d.sensors),
+            ),
+        ];
+        for (name, option, applies, value, default) in checks {
+            if let Some(e) = applies.then(|| own(name, option, value, default)).flatten() {
+                return Err(e);
+            }
+        }
+        Ok(())
+    }
+
     /// Checks every field; the error names it (`decision_period_s`, `reward.progress_per_m`,
-    /// `mission.sim.aircraft.mass_kg` is reported as the core names it).
+    /// `mission.sim.aircraft.airframe.mass_kg`).
     pub fn validate(&self) -> Result<(), ParamError> {
         let p = self.decision_period_s;
         check_range("decision_period_s", p, 0.02, 1.0, "s")?;
@@ -471,12 +536,33 @@ impl TaskParams {
         )?;
         self.wind.validate(self.mission.sim.takeoff_course_rad)?;
         self.sensors.validate()?;
-        self.mission.validate()?;
+        self.mission.validate().map_err(|e| e.within("mission"))?;
         self.reward.validate()?;
         self.guidance.validate()?;
         self.surfaces.validate()?;
         self.envelope.validate()
     }
+}
+
+/// The path and value of the first leaf where `value` differs from `default` (both serde
+/// forms), under `path`; `None` if they are equal.
+fn first_difference(value: &Value, default: &Value, path: &str) -> Option<(String, Value)> {
+    match (value, default) {
+        (Value::Object(v), Value::Object(d)) => v.iter().find_map(|(k, x)| {
+            let sub = format!("{path}.{k}");
+            match d.get(k) {
+                Some(y) => first_difference(x, y, &sub),
+                None => Some((sub, x.clone())),
+            }
+        }),
+        _ if value == default => None,
+        _ => Some((path.to_owned(), value.clone())),
+    }
+}
+
+/// The serde form of a setting [`TaskParams::check_single_sources`] compares.
+fn json<T: Serialize>(value: &T) -> Value {
+    serde_json::to_value(value).unwrap_or(Value::Null)
 }
 
 #[cfg(test)]

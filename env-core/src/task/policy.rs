@@ -41,8 +41,7 @@ pub struct ReferencePolicy {
 
 impl ReferencePolicy {
     pub fn new(params: &TaskParams) -> Result<Self, TaskError> {
-        let params = params.clone().normalized();
-        params.validate()?;
+        let params = params.checked()?;
         let c = &params.mission.controller;
         Ok(Self {
             kind: params.kind,

@@ -50,8 +50,7 @@ impl TaskSpec {
     /// The spec of validated task parameters (the same normalisation and checks as
     /// `TaskEnv::new`).
     pub fn new(params: &TaskParams) -> Result<Self, TaskError> {
-        let p = params.clone().normalized();
-        p.validate()?;
+        let p = params.checked()?;
         let g = p.observe_ground_station;
         let (names, low, high) = (
             observation_names(g),

@@ -249,3 +249,29 @@ fn termination_causes_have_stable_names() {
     let names: Vec<_> = all.iter().map(|c| c.name()).collect();
     assert_eq!(names, TerminationCause::NAMES);
 }
+
+#[test]
+fn a_restored_snapshot_continues_the_seed_sequence_and_drops_the_episode() {
+    let p = task_config(TAKEOFF_FIGURE_EIGHT_ID, r#"{"plant": "simplified"}"#).unwrap();
+    let mut a = TaskEnv::new(&p, 5).unwrap();
+    a.reset(None).unwrap();
+    a.step(&[0.0; 3]).unwrap();
+    let snap = a.snapshot();
+    let json = serde_json::to_string(&snap).unwrap();
+    let mut b = TaskEnv::new(&p, 99).unwrap();
+    b.reset(None).unwrap();
+    b.restore(&serde_json::from_str(&json).unwrap()).unwrap();
+    assert!(
+        b.is_done() && b.telemetry().is_none(),
+        "no episode after a restore"
+    );
+    for _ in 0..3 {
+        let obs_a = a.reset(None).unwrap().to_vec();
+        let obs_b = b.reset(None).unwrap().to_vec();
+        assert_eq!(a.episode_seed(), b.episode_seed());
+        assert_eq!(obs_a, obs_b);
+    }
+    let other = TaskEnvSnapshot { format: 2, ..snap };
+    let e = b.restore(&other).unwrap_err();
+    assert!(e.to_string().contains("snapshot.format"), "{e}");
+}

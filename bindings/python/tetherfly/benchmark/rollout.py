@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from tetherfly import _core
-from tetherfly._config import RESET_PHASE, task_config, task_spec
+from tetherfly._config import task_config, task_spec
 from tetherfly._core import ParameterError
 from tetherfly.benchmark._plant_inputs import PlantInputs
 from tetherfly.benchmark.metrics import EpisodeLog, episode_metrics
@@ -96,7 +96,7 @@ def run_group(
         cols["zone"].append(np.sign(obs[:, active_zone]).astype(np.int8))
         cols["phase"].append(core.phase.copy() if cols["phase"] else np.full(n, phase0, np.uint8))
 
-    phase0 = _core.PHASE_NAMES.index(RESET_PHASE[task_id])
+    phase0 = _core.PHASE_NAMES.index(spec.reset_phase)
     obs = core.obs.copy()
     record(obs)
     for k in range(1, t_max):

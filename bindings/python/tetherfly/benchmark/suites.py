@@ -18,7 +18,7 @@ import math
 from typing import Any
 
 from tetherfly import _core
-from tetherfly._config import FIGURE_EIGHT_ID, TAKEOFF_FIGURE_EIGHT_ID, TETHER_2MM, task_config
+from tetherfly._config import FIGURE_EIGHT_ID, TAKEOFF_FIGURE_EIGHT_ID, task_config
 from tetherfly._core import ParameterError
 from tetherfly.benchmark.seeds import held_out
 
@@ -104,7 +104,7 @@ def _aircraft(mass_kg: float, cm0: float, cl_da: float) -> dict[str, Any]:
                 "airframe": {"mass_kg": mass_kg},
                 "aero": {"cm0": cm0, "cl_da": cl_da},
             },
-            "tether": dict(TETHER_2MM),
+            "tether": dict(_core.TETHER_PRESETS["2mm"]),
         }
     }
 
