@@ -10,6 +10,7 @@ The example budget and the derandomised profile are registered in ``tests/confte
 from __future__ import annotations
 
 import json
+import os
 from typing import Any
 
 import gymnasium as gym
@@ -24,13 +25,14 @@ from tetherfly import _core
 from tetherfly.vector import FigureEightVectorEnv
 
 ENV_ID = tetherfly.FIGURE_EIGHT_ID
-#: Beyond any reward a step can earn (weights times a 0.1 s step, the termination penalty 50):
-#: a larger one means the physics blew up.
-REWARD_BOUND = 1e3
+#: The largest |reward| of a step with the default weights (the core's bound, every term
+#: clipped: ``task_spec(...)["reward_bound"]``).
+REWARD_BOUND = _core.task_spec(_core.task_config(ENV_ID, "{}"))["reward_bound"]
 STEPS = 5
 
 _DEFAULT = json.loads(_core.task_config(ENV_ID, "{}"))
 OPTION_NAMES = [k for k in _DEFAULT if k not in ("kind", "mission", "guidance", "surfaces")]
+QUICK_VEC = {"plant": "simplified", "wind": "calm"}
 
 
 def _names(value: Any) -> set[str]:
@@ -57,16 +59,17 @@ def assert_tetherfly_error_naming(err: Exception, names: set[str]) -> None:
 
 
 def assert_valid_run(env: gym.Env, steps: int = STEPS, action: np.ndarray | None = None) -> None:
-    """A seeded reset and ``steps`` steps: observations inside the space, finite bounded rewards
-    that are the sum of their terms."""
+    """A seeded reset and ``steps`` steps: observations inside the space, finite rewards within
+    the task's bound that are the sum of their terms."""
     space = env.observation_space
+    bound = env.unwrapped.reward_bound
     obs, _ = env.reset(seed=0)
     assert space.contains(obs), obs
     a = np.zeros(3, dtype=np.float32) if action is None else action
     for _ in range(steps):
         obs, reward, terminated, truncated, info = env.step(a)
         assert obs.dtype == np.float32 and np.all(np.isfinite(obs)) and space.contains(obs), obs
-        assert np.isfinite(reward) and abs(reward) <= REWARD_BOUND, reward
+        assert np.isfinite(reward) and abs(reward) <= bound, reward
         assert reward == pytest.approx(sum(info["reward_terms"].values()), abs=1e-9)
         if terminated or truncated:
             break
@@ -112,6 +115,20 @@ def test_a_wrong_shape_or_non_finite_action_is_a_value_error_naming_it(single_en
 @given(action=actions([(3,)], finite_float32=True))
 def test_a_finite_float32_range_action_is_clipped_and_valid(single_env, action) -> None:
     single_env.reset(seed=1)
+    obs, reward, *_ = single_env.step(action)
+    assert single_env.observation_space.contains(obs)
+    assert np.isfinite(reward) and abs(reward) <= REWARD_BOUND
+
+
+@given(action=actions(SHAPES, finite_float32=False))
+def test_any_action_is_a_value_error_naming_it_or_a_valid_step(single_env, action) -> None:
+    """Issue 11, item 9: any value of any float dtype, a finite float64 beyond float32's range
+    (1e39) included, is clipped as given, never cast to inf first."""
+    single_env.reset(seed=1)
+    if action.shape != (3,) or not np.all(np.isfinite(action)):
+        with pytest.raises(ValueError, match="action"):
+            single_env.step(action)
+        return
     obs, reward, *_ = single_env.step(action)
     assert single_env.observation_space.contains(obs)
     assert np.isfinite(reward) and abs(reward) <= REWARD_BOUND
@@ -270,6 +287,54 @@ _NODES = {path[:i] for path, _ in _leaves(_DEFAULT["mission"]) for i in range(1,
 DICT_PATHS = [(), *sorted(_NODES)]
 
 
+@st.composite
+def parameter_overrides(draw: st.DrawFn, scale_only: bool) -> tuple[tuple[str, ...], Any]:
+    """A numeric leaf of the mission parameters and a value for it: 0 to 10 times its default,
+    or (``scale_only=False``) any float, int, numpy scalar or value of another type."""
+    path, default = draw(st.sampled_from(NUMERIC_LEAVES))
+    scaled = st.floats(0.0, 10.0).map(lambda f: default * f if default else f)
+    if scale_only:
+        return path, draw(scaled)
+    value = draw(
+        st.one_of(
+            scaled,
+            st.floats(allow_nan=False, allow_infinity=False),
+            st.integers(-(10**9), 10**9),
+            st.sampled_from([np.float32(default), np.int64(1), "1.0", True, None, [1.0]]),
+        )
+    )
+    return path, value
+
+
+def _run_override(path: tuple[str, ...], value: Any) -> None:
+    env, err = attempt(lambda: gym.make(ENV_ID, params=_nested(path, value)))
+    if err is not None:
+        assert_tetherfly_error_naming(err, {path[-1], ".".join(path)})
+        return
+    assert_valid_run(env, steps=20)
+    env.close()
+
+
+@given(override=parameter_overrides(scale_only=True))
+def test_a_numeric_parameter_override_is_a_parameter_error_naming_it_or_a_valid_run(
+    override,
+) -> None:
+    """Issue 11, items 2 and 7: each numeric mission parameter at 0 to 10 times its default is
+    refused at construction, naming it (a range, a derived check that names every field it
+    read, or a setting the task takes from its own option), or flies: no reset that fails
+    naming a derived quantity, no diverging step."""
+    _run_override(*override)
+
+
+@given(override=parameter_overrides(scale_only=False))
+def test_a_parameter_override_of_any_type_is_a_parameter_error_naming_it_or_a_valid_run(
+    override,
+) -> None:
+    """Issue 11, items 7 and 8: a value of the wrong type names its field (not only
+    ``options.params``); numpy scalars are accepted."""
+    _run_override(*override)
+
+
 @given(
     where=st.sampled_from(DICT_PATHS),
     key=st.text(alphabet="abcdefghijklmnopqrstuvwxyz_", min_size=3, max_size=12),
@@ -315,4 +380,28 @@ def test_vector_env_arguments_are_a_parameter_error_naming_them_or_a_valid_run(
         assert np.all(np.isfinite(obs)) and np.all(np.abs(rewards) <= REWARD_BOUND)
         if autoreset_mode == "Disabled" and (terminated | truncated).any():
             break
+    vec.close()
+
+
+@given(
+    num_envs=st.one_of(
+        st.integers(-3, 64), st.integers(_core.MAX_NUM_ENVS + 1, 10**19), st.just(2**70)
+    ),
+    num_threads=st.one_of(st.none(), st.integers(-2, 10**4), st.integers(2**64 - 2, 2**64 + 2)),
+)
+def test_vector_env_arguments_over_their_whole_range(num_envs, num_threads) -> None:
+    """Issues 11, items 1 and 11: any count is refused naming it, before anything is allocated
+    (10**8 aborted the interpreter), or builds a batch whose threads are capped at the useful
+    count (1000 threads took 0.3 s a step). The valid counts between 65 and MAX_NUM_ENVS are
+    not built here (9 kB each); ``test_core_reliability`` builds one at the bound."""
+    vec, err = attempt(
+        lambda: FigureEightVectorEnv(num_envs=num_envs, num_threads=num_threads, **QUICK_VEC)
+    )
+    if err is not None:
+        assert_tetherfly_error_naming(err, {"num_envs", "num_threads"})
+        return
+    assert vec.num_threads <= min(vec.num_envs, os.cpu_count() or 1)
+    vec.reset(seed=0)
+    obs, rewards, *_ = vec.step(np.zeros((num_envs, 3), np.float32))
+    assert np.all(np.isfinite(obs)) and np.all(np.abs(rewards) <= REWARD_BOUND)
     vec.close()

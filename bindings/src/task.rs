@@ -72,6 +72,7 @@ fn task_spec<'py>(py: Python<'py>, config_json: &str) -> PyResult<Bound<'py, PyD
     d.set_item("episode_duration_s", s.episode_duration_s)?;
     d.set_item("control_period_s", s.control_period_s)?;
     d.set_item("reward_terms", s.reward_terms.to_vec())?;
+    d.set_item("reward_bound", s.reward_bound)?;
     d.set_item("termination_causes", s.termination_causes.to_vec())?;
     d.set_item("phase_names", s.phase_names.to_vec())?;
     d.set_item("reset_phase", s.reset_phase.name())?;

@@ -36,19 +36,26 @@ impl ParamError {
 
     /// The error of a derived check on `field` that also read the fields `inputs` (dotted
     /// path, value).
-    pub fn derived<V: ToString>(
+    pub fn derived<P: AsRef<str>, V: ToString>(
         field: impl Into<String>,
         value: impl ToString,
         allowed: impl Into<String>,
-        inputs: &[(&str, V)],
+        inputs: &[(P, V)],
     ) -> Self {
         Self {
             inputs: inputs
                 .iter()
-                .map(|(path, v)| ((*path).to_owned(), v.to_string()))
+                .map(|(path, v)| (path.as_ref().to_owned(), v.to_string()))
                 .collect(),
             ..Self::new(field, value, allowed)
         }
+    }
+
+    /// The error with one more field its check read (dotted path, value; see `inputs`).
+    #[must_use]
+    pub fn with_input(mut self, path: impl Into<String>, value: impl ToString) -> Self {
+        self.inputs.push((path.into(), value.to_string()));
+        self
     }
 
     /// The same error seen from the struct that holds the failing one as `prefix`: every path

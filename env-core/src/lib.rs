@@ -15,6 +15,7 @@ pub mod aircraft;
 pub mod batch;
 pub mod controller;
 pub mod error;
+pub mod feasibility;
 pub mod frames;
 pub mod ground_station;
 pub mod identification;

@@ -43,7 +43,8 @@ impl MissionParams {
     pub fn validate(&self) -> Result<(), ParamError> {
         check_range("duration_s", self.duration_s, 0.0, 36_000.0, "s")?;
         self.sim.validate().map_err(|e| e.within("sim"))?;
-        self.controller.validate()
+        self.controller.validate()?;
+        crate::feasibility::check(self)
     }
 }
 

@@ -30,6 +30,13 @@ use crate::trim::Trim;
 use crate::wind::{Wind, WindParams};
 use serde::{Deserialize, Serialize};
 
+/// Farthest plausible position from the ground station (m): the line is at most 150 m long;
+/// after a release the glider cannot glide 10 km in a simulated mission.
+pub const MAX_PLAUSIBLE_DISTANCE_M: f64 = 1.0e4;
+/// Fastest plausible speed over ground (m/s): the glider dives at about 40 m/s and the
+/// strongest wind is tens of m/s; 200 m/s is reached only by a diverging integration.
+pub const MAX_PLAUSIBLE_SPEED_M_S: f64 = 200.0;
+
 /// Everything that defines a simulation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -476,18 +483,27 @@ impl Simulation {
         }
     }
 
+    /// The state must be finite and plausible: within [`MAX_PLAUSIBLE_DISTANCE_M`] of the
+    /// station and slower than [`MAX_PLAUSIBLE_SPEED_M_S`]. A diverging integration grows by a
+    /// bounded factor per step (about 2 for a wing whose roll damping the step cannot
+    /// resolve), so it stops here within a step of leaving the plausible state, before an
+    /// absurd value reaches an observation, a reward or a record.
     fn check_finite(&self) -> Result<(), Error> {
         let p = self.plant.position_ned_m();
         let v = self.plant.velocity_ned_m_s();
-        if p.iter().chain(v.iter()).all(|x| x.is_finite())
+        let finite = p.iter().chain(v.iter()).all(|x| x.is_finite())
             && self.gs.tether_out_m().is_finite()
-            && self.gs.spring_compression_m().is_finite()
-        {
+            && self.gs.spring_compression_m().is_finite();
+        let plausible = p.norm() <= MAX_PLAUSIBLE_DISTANCE_M && v.norm() <= MAX_PLAUSIBLE_SPEED_M_S;
+        if finite && plausible {
             Ok(())
         } else {
             Err(Error::Diverged {
                 t_s: self.t_s,
-                what: format!("non-finite state (position {p}, velocity {v})"),
+                what: format!(
+                    "{} state (position {p} m, velocity {v} m/s)",
+                    if finite { "implausible" } else { "non-finite" }
+                ),
             })
         }
     }

@@ -263,3 +263,29 @@ fn full_thrust_before_the_launch_does_not_free_the_aircraft() {
         "the slide's position hold resists the thrust"
     );
 }
+
+/// Issue 11, item 2: a state a flight cannot reach (a speed no glider flies) stops the
+/// simulation at the step that reaches it, as a divergence naming the implausible state,
+/// before any later value is computed from it; a plausible one flies on.
+#[test]
+fn an_implausible_state_is_a_divergence_at_the_step_that_reaches_it() {
+    use tetherfly_core::sim::MAX_PLAUSIBLE_SPEED_M_S;
+    let params = SimParams::default();
+    let trim = tetherfly_core::trim::trim_straight_flight(&params.aircraft, 13.0, 0.0).unwrap();
+    for (speed, plausible) in [(60.0, true), (MAX_PLAUSIBLE_SPEED_M_S * 1.01, false)] {
+        let mut sim = Simulation::new(&params, 0).unwrap();
+        sim.start_in_flight(&trim).unwrap();
+        sim.detach_tether();
+        let v = &mut sim.six_dof_mut().unwrap().state.velocity_ned_m_s;
+        *v = v.normalize() * speed;
+        let t0 = sim.time_s();
+        match sim.step() {
+            Ok(()) => assert!(plausible, "{speed} m/s was accepted"),
+            Err(e) => {
+                assert!(!plausible, "{speed} m/s: {e}");
+                assert!(e.to_string().contains("implausible state"), "{e}");
+                assert!((sim.time_s() - t0 - params.dt_s).abs() < 1e-12, "one step");
+            }
+        }
+    }
+}

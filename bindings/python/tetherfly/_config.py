@@ -109,6 +109,8 @@ class TaskSpec:
     reset_phase: str
     #: p^I, p^II as rows (X, Y, Z) (m).
     targets_xyz_m: np.ndarray
+    #: The largest |reward| of one step with the task's weights (every term is clipped).
+    reward_bound: float
 
     @property
     def obs_dim(self) -> int:
@@ -165,6 +167,7 @@ def task_spec(config_json: str) -> TaskSpec:
         episode_duration_s=float(spec["episode_duration_s"]),
         reset_phase=str(spec["reset_phase"]),
         targets_xyz_m=_frozen(spec["targets_xyz_m"], np.float64),
+        reward_bound=float(spec["reward_bound"]),
     )
 
 

@@ -104,7 +104,8 @@ def task_spec(config_json: str) -> dict[str, Any]:
     """The spaces and limits of a TaskParams JSON, validated, without building an env: kind,
     action_mode, obs_dim, observation {names, units, low, high}, action {names, units, low,
     high}, max_episode_steps, decision_period_s, episode_duration_s, control_period_s,
-    reward_terms, termination_causes, phase_names, reset_phase, targets_xyz_m."""
+    reward_terms, reward_bound (the largest |reward| of a step), termination_causes,
+    phase_names, reset_phase, targets_xyz_m."""
 
 def mission_config(options_json: str) -> str:
     """The full MissionParams JSON with simulate()'s options applied, validated."""

@@ -133,6 +133,9 @@ class TetherflyEnv(gym.Env[np.ndarray, np.ndarray]):
         #: Decisions per episode before the task truncates it (the registered entry points'
         #: ``TimeLimit``): ceil(episode_duration_s / decision_period_s).
         self.max_episode_steps: int = spec.max_episode_steps
+        #: No step's |reward| exceeds it: every reward term is clipped to a documented bound
+        #: (docs/tasks.md), whatever the weights and the state.
+        self.reward_bound: float = spec.reward_bound
         # Per instance: render_fps follows the decision period.
         self.metadata = {**type(self).metadata, "render_fps": spec.render_fps}  # type: ignore[misc]
 

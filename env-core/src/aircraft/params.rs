@@ -258,7 +258,11 @@ impl AircraftParams {
             -ixz_max,
             ixz_max,
             "kg m^2 (|Ixz| < sqrt(Ixx Izz))",
-        )?;
+        )
+        .map_err(|e| {
+            e.with_input("aircraft.airframe.ixx_kg_m2", a.ixx_kg_m2)
+                .with_input("aircraft.airframe.izz_kg_m2", a.izz_kg_m2)
+        })?;
         check_range(
             "aircraft.airframe.air_density_kg_m3",
             a.air_density_kg_m3,

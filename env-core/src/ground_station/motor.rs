@@ -61,13 +61,14 @@ impl MotorParams {
             "N m",
         )?;
         if self.peak_torque_n_m < self.continuous_torque_n_m {
-            return Err(ParamError::new(
+            return Err(ParamError::derived(
                 format!("{prefix}.peak_torque_n_m"),
                 self.peak_torque_n_m,
-                format!(
-                    "at least the continuous torque {} N m",
-                    self.continuous_torque_n_m
-                ),
+                "at least the continuous torque",
+                &[(
+                    format!("{prefix}.continuous_torque_n_m"),
+                    self.continuous_torque_n_m,
+                )],
             ));
         }
         check_positive(

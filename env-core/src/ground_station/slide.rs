@@ -146,7 +146,14 @@ impl SlideParams {
             self.target_speed_m_s,
             v_max,
             "m/s (the rated speed at the pulley, r_s omega_rated)",
-        )?;
+        )
+        .map_err(|e| {
+            e.with_input(format!("{prefix}.pulley_radius_m"), self.pulley_radius_m)
+                .with_input(
+                    format!("{prefix}.motor.rated_speed_rad_s"),
+                    self.motor.rated_speed_rad_s,
+                )
+        })?;
         check_positive(
             &format!("{prefix}.peak_accel_m_s2"),
             self.peak_accel_m_s2,
@@ -163,7 +170,7 @@ impl SlideParams {
         if stop > self.rail_length_m {
             let v2 = self.target_speed_m_s * self.target_speed_m_s;
             let min_b = PI * v2 / (4.0 * (self.rail_length_m - self.accel_distance_m()));
-            return Err(ParamError::new(
+            return Err(ParamError::derived(
                 format!("{prefix}.braking_decel_m_s2"),
                 self.braking_decel_m_s2,
                 if self.accel_distance_m() < self.rail_length_m {
@@ -180,6 +187,11 @@ impl SlideParams {
                         self.rail_length_m
                     )
                 },
+                &[
+                    (format!("{prefix}.rail_length_m"), self.rail_length_m),
+                    (format!("{prefix}.target_speed_m_s"), self.target_speed_m_s),
+                    (format!("{prefix}.peak_accel_m_s2"), self.peak_accel_m_s2),
+                ],
             ));
         }
         check_positive(
@@ -188,6 +200,12 @@ impl SlideParams {
             1.0 / self.speed_loop_time_constant_s,
             "1/s (slower than the speed loop)",
         )
+        .map_err(|e| {
+            e.with_input(
+                format!("{prefix}.speed_loop_time_constant_s"),
+                self.speed_loop_time_constant_s,
+            )
+        })
     }
 
     /// Speed at the rated motor speed, r_s omega_rated (m/s) [DERIVED].

@@ -121,6 +121,8 @@ impl WinchControlParams {
     /// Checks every field against the others and the spring travel `travel_m`; `prefix` is the
     /// dotted path of this struct.
     pub fn validate(&self, prefix: &str, travel_m: f64) -> Result<(), ParamError> {
+        // The zone bounds are checked against the travel: a failure names it too.
+        let travel = |e: ParamError| e.with_input("tensioner.travel_m", travel_m);
         check_positive(
             &format!("{prefix}.sample_time_s"),
             self.sample_time_s,
@@ -133,14 +135,16 @@ impl WinchControlParams {
             1e-6,
             travel_m,
             "m (within the spring travel)",
-        )?;
+        )
+        .map_err(travel)?;
         check_range(
             &format!("{prefix}.x_s_ii_m"),
             self.x_s_ii_m,
             self.x_s_i_m + 1e-6,
             travel_m,
             "m (above x_s_i_m, within the travel)",
-        )?;
+        )
+        .map_err(travel)?;
         check_range(
             &format!("{prefix}.x_s_ia_m"),
             self.x_s_ia_m,
@@ -154,7 +158,8 @@ impl WinchControlParams {
             self.x_s_ii_m + 1e-6,
             10.0 * travel_m,
             "m (above x_s_ii_m)",
-        )?;
+        )
+        .map_err(travel)?;
         check_negative(
             &format!("{prefix}.zone_a_accel_m_s2"),
             self.zone_a_accel_m_s2,

@@ -6,7 +6,10 @@ use serde::{Deserialize, Serialize};
 use super::action::{ActionValue, Command, check_action};
 use super::observation::{MAX_OBS_DIM, obs_dim, write_observation};
 use super::params::{TaskKind, TaskParams};
-use super::reward::{RewardAccumulator, RewardTerms};
+use super::reward::{
+    MAX_ALTITUDE_ERROR_M, MAX_EXCESS_LINE_M, MAX_PROGRESS_SPEED_M_S, MAX_TENSION_N,
+    RewardAccumulator, RewardTerms,
+};
 use super::{TaskError, TerminationCause};
 use crate::controller::{CONTROL_PERIOD_S, LowLevelController, Pattern, Phase, References, Target};
 use crate::error::ParamError;
@@ -178,6 +181,13 @@ impl TaskEnv {
                 }
                 Err(cause) => last = cause,
             }
+        }
+        let changes = self.params.mission_changes(6);
+        if !changes.is_empty() {
+            last.push_str(&format!(
+                "; the mission (the options' `params`) differs from the paper's in {}",
+                changes.join(", ")
+            ));
         }
         Err(TaskError::ResetFailed {
             attempts,
@@ -393,9 +403,11 @@ impl TaskEnv {
                 target = self.pattern.switched(target, pos);
             }
         }
-        // Progress toward the target that was active during this tick, then the switch.
+        // Progress toward the target that was active during this tick, then the switch. Each
+        // integrand is clipped to what a flight can produce (reward.rs: bounded by construction).
         let d = self.pattern.horizontal_distance_m(ep.target, pos);
-        acc.progress_m += ep.target_distance_m - d;
+        let max_progress = MAX_PROGRESS_SPEED_M_S * CONTROL_PERIOD_S;
+        acc.progress_m += (ep.target_distance_m - d).clamp(-max_progress, max_progress);
         ep.target_distance_m = d;
         if target != ep.target {
             if was_pattern {
@@ -413,10 +425,11 @@ impl TaskEnv {
         }
         let w = &self.params.reward;
         let z_ref = self.pattern.target_xyz_m(ep.target)[2];
-        acc.altitude_error_m_s += (pos[2] - z_ref).abs() * dt;
-        acc.tension_n_s += sim.tether().tension_n * dt;
+        acc.altitude_error_m_s += (pos[2] - z_ref).abs().min(MAX_ALTITUDE_ERROR_M) * dt;
+        acc.tension_n_s += sim.tether().tension_n.clamp(0.0, MAX_TENSION_N) * dt;
         let free_m = sim.ground_station().free_length_m();
-        acc.excess_line_m_s += (free_m - self.pattern.centre_distance_m()).max(0.0) * dt;
+        let excess_m = (free_m - self.pattern.centre_distance_m()).clamp(0.0, MAX_EXCESS_LINE_M);
+        acc.excess_line_m_s += excess_m * dt;
         acc.bank_excess_rad_s += (truth.roll_rad.abs() - w.bank_threshold_rad).max(0.0) * dt;
         if ep.recorder.is_some() {
             let record = Record::capture(sim, &self.guidance(ep));

@@ -8,6 +8,7 @@ use serde::de::{self, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use serde_json::Value;
 
+use super::env::MAX_TAKEOFF_S;
 use super::reward::RewardParams;
 use crate::controller::{CONTROL_PERIOD_S, Phase};
 use crate::error::{ParamError, check_positive, check_range};
@@ -460,6 +461,23 @@ impl TaskParams {
         Ok(p)
     }
 
+    /// The first `limit` mission fields (`mission.<path> = value`) that differ from the
+    /// paper's (`MissionParams::default()`), the episode's wind aside: what a failed take-off
+    /// reports, since a combination of them, each valid alone, can keep the reference
+    /// controller from flying.
+    pub fn mission_changes(&self, limit: usize) -> Vec<String> {
+        let mut value = json(&self.mission);
+        let mut default = json(&MissionParams::default());
+        for v in [&mut value, &mut default] {
+            if let Some(sim) = v.get_mut("sim").and_then(Value::as_object_mut) {
+                sim.remove("wind");
+            }
+        }
+        let mut out = Vec::new();
+        differences(&value, &default, "mission", limit, &mut out);
+        out.into_iter().map(|(p, v)| format!("{p} = {v}")).collect()
+    }
+
     /// Refuses the mission's own settings that the task replaces, naming them with a pointer
     /// to the task's (one place for each setting): `mission.sim.wind` (the task's `wind` sets
     /// every episode's), `mission.duration_s` (the task's `episode_duration_s`), and a
@@ -540,23 +558,96 @@ impl TaskParams {
         self.reward.validate()?;
         self.guidance.validate()?;
         self.surfaces.validate()?;
-        self.envelope.validate()
+        self.envelope.validate()?;
+        self.check_episode_fits()
+    }
+
+    /// The episode the task flies must be possible: the FigureEight reset's take-off starts in
+    /// time to reach the safe altitude within [`MAX_TAKEOFF_S`] (the climb takes about 3 s
+    /// after the launch; 10 s are allowed), a TakeoffFigureEight episode lasts beyond the
+    /// launch, and the pattern's targets lie within the flight envelope.
+    fn check_episode_fits(&self) -> Result<(), ParamError> {
+        let launch_s = self.mission.sim.ground_station.launch_time_s;
+        let field = "mission.sim.ground_station.launch_time_s";
+        match self.kind {
+            TaskKind::FigureEight if launch_s > MAX_TAKEOFF_S - 10.0 => {
+                return Err(ParamError::new(
+                    field,
+                    launch_s,
+                    format!(
+                        "at most {} s: the reset's reference take-off must reach the safe \
+                         altitude within {MAX_TAKEOFF_S} s",
+                        MAX_TAKEOFF_S - 10.0
+                    ),
+                ));
+            }
+            TaskKind::TakeoffFigureEight if launch_s >= self.episode_duration_s => {
+                return Err(ParamError::derived(
+                    field,
+                    launch_s,
+                    "before the end of the episode",
+                    &[("episode_duration_s", self.episode_duration_s)],
+                ));
+            }
+            _ => {}
+        }
+        let high = &self.mission.controller.high;
+        let env = &self.envelope;
+        for (name, t) in [
+            ("target_1_xyz_m", high.target_1_xyz_m),
+            ("target_2_xyz_m", high.target_2_xyz_m),
+        ] {
+            let distance = t.iter().map(|c| c * c).sum::<f64>().sqrt();
+            if distance >= env.max_distance_m || t[2] >= env.max_altitude_m {
+                return Err(ParamError::derived(
+                    format!("mission.controller.high.{name}"),
+                    format!("{t:?}"),
+                    "a target within the flight envelope (closer than envelope.max_distance_m, \
+                     lower than envelope.max_altitude_m)",
+                    &[
+                        ("envelope.max_distance_m", env.max_distance_m),
+                        ("envelope.max_altitude_m", env.max_altitude_m),
+                    ],
+                ));
+            }
+        }
+        Ok(())
     }
 }
 
 /// The path and value of the first leaf where `value` differs from `default` (both serde
 /// forms), under `path`; `None` if they are equal.
 fn first_difference(value: &Value, default: &Value, path: &str) -> Option<(String, Value)> {
+    let mut found = Vec::new();
+    differences(value, default, path, 1, &mut found);
+    found.pop()
+}
+
+/// The paths and values of the leaves where `value` differs from `default`, in order, until
+/// `out` holds `limit` of them.
+fn differences(
+    value: &Value,
+    default: &Value,
+    path: &str,
+    limit: usize,
+    out: &mut Vec<(String, Value)>,
+) {
+    if out.len() >= limit {
+        return;
+    }
     match (value, default) {
-        (Value::Object(v), Value::Object(d)) => v.iter().find_map(|(k, x)| {
-            let sub = format!("{path}.{k}");
-            match d.get(k) {
-                Some(y) => first_difference(x, y, &sub),
-                None => Some((sub, x.clone())),
+        (Value::Object(v), Value::Object(d)) => {
+            for (k, x) in v {
+                let sub = format!("{path}.{k}");
+                match d.get(k) {
+                    Some(y) => differences(x, y, &sub, limit, out),
+                    None if out.len() < limit => out.push((sub, x.clone())),
+                    None => {}
+                }
             }
-        }),
-        _ if value == default => None,
-        _ => Some((path.to_owned(), value.clone())),
+        }
+        _ if value == default => {}
+        _ => out.push((path.to_owned(), value.clone())),
     }
 }
 

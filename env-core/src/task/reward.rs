@@ -14,10 +14,28 @@
 //!
 //! The rate terms are integrated over time, so that the return does not depend on the decision
 //! period; the progress term is a length, so flying a leg earns the same whatever the speed.
+//!
+//! Bounded by construction: each tick's integrand is clipped to what a flight can produce
+//! ([`MAX_PROGRESS_SPEED_M_S`] dt of progress, [`MAX_ALTITUDE_ERROR_M`],
+//! [`MAX_TENSION_N`], [`MAX_EXCESS_LINE_M`]; the bank excess is at most pi), so that no step's
+//! reward exceeds [`RewardParams::step_bound`] in magnitude, whatever the state does (a
+//! diverging simulation ends the episode as `numerical` on the tick it leaves the plausible
+//! state, `sim::Simulation::step`). No real flight comes near the clips.
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ParamError, check_range};
+
+/// Largest rate of progress toward the target counted (m/s): the observation's speed bound,
+/// three times the cruise ground speed in the strongest preset wind.
+pub const MAX_PROGRESS_SPEED_M_S: f64 = 60.0;
+/// Largest altitude error counted (m): the observation's position bound.
+pub const MAX_ALTITUDE_ERROR_M: f64 = 200.0;
+/// Largest ground-station tension counted (N): about the breaking load of the paper's 1 mm
+/// line (the paper's flights peak near 10 N).
+pub const MAX_TENSION_N: f64 = 1000.0;
+/// Largest excess free line counted (m): the observation's tether-length bound.
+pub const MAX_EXCESS_LINE_M: f64 = 200.0;
 
 /// Reward weights; every term is documented in `docs/tasks.md`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -63,6 +81,19 @@ impl Default for RewardParams {
 }
 
 impl RewardParams {
+    /// The largest |reward| of one decision of `ticks` control ticks of `dt_s` (s): every
+    /// term at its clip (see the module docs), the zone bonus at one switch per tick.
+    pub fn step_bound(&self, ticks: u32, dt_s: f64) -> f64 {
+        let t = f64::from(ticks) * dt_s;
+        self.progress_per_m * MAX_PROGRESS_SPEED_M_S * t
+            + self.zone_bonus * f64::from(ticks)
+            + self.altitude_per_m_s * MAX_ALTITUDE_ERROR_M * t
+            + self.tension_per_n_s * MAX_TENSION_N * t
+            + self.tether_length_per_m_s * MAX_EXCESS_LINE_M * t
+            + self.bank_per_rad_s * std::f64::consts::PI * t
+            + self.termination_penalty
+    }
+
     pub fn validate(&self) -> Result<(), ParamError> {
         for (name, v) in [
             ("progress_per_m", self.progress_per_m),

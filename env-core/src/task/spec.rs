@@ -37,6 +37,10 @@ pub struct TaskSpec {
     pub control_period_s: f64,
     /// The reward terms, in summation order.
     pub reward_terms: &'static [&'static str],
+    /// The largest |reward| of one step with these weights ([`RewardParams::step_bound`]).
+    ///
+    /// [`RewardParams::step_bound`]: super::RewardParams::step_bound
+    pub reward_bound: f64,
     pub termination_causes: &'static [&'static str],
     /// Phase names by code.
     pub phase_names: [&'static str; 4],
@@ -76,6 +80,9 @@ impl TaskSpec {
             episode_duration_s: p.episode_duration_s,
             control_period_s: CONTROL_PERIOD_S,
             reward_terms: &REWARD_TERM_NAMES,
+            reward_bound: p
+                .reward
+                .step_bound(p.ticks_per_decision(), CONTROL_PERIOD_S),
             termination_causes: &TerminationCause::NAMES,
             phase_names: Phase::ALL.map(Phase::name),
             reset_phase: p.kind.reset_phase(),

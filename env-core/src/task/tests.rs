@@ -275,3 +275,46 @@ fn a_restored_snapshot_continues_the_seed_sequence_and_drops_the_episode() {
     let e = b.restore(&other).unwrap_err();
     assert!(e.to_string().contains("snapshot.format"), "{e}");
 }
+
+#[test]
+fn every_reward_lies_within_the_specs_bound() {
+    // Random surfaces: crashes, stalls and tether snaps, every term at work.
+    let p = task_config(FIGURE_EIGHT_ID, r#"{"action_mode": "surfaces"}"#).unwrap();
+    let bound = TaskSpec::new(&p).unwrap().reward_bound;
+    assert!((bound - 62.357).abs() < 1e-3, "{bound}");
+    let mut env = TaskEnv::new(&p, 0).unwrap();
+    let mut rng = sim_rng(9);
+    for episode in 0..4 {
+        env.reset(Some(episode)).unwrap();
+        while !env.is_done() {
+            let a: [f32; 3] = std::array::from_fn(|_| rng.random_range(-1.0f32..=1.0));
+            let out = env.step(&a).unwrap();
+            assert!(out.reward.abs() <= bound, "{} > {bound}", out.reward);
+        }
+    }
+}
+
+#[test]
+fn a_failed_take_off_names_the_mission_fields_that_differ_from_the_papers() {
+    let p = task_config(
+        FIGURE_EIGHT_ID,
+        r#"{"wind": {"mean_speed_m_s": 9.0, "direction_from_rad": 3.14},
+            "params": {"sim": {"aircraft": {"aero": {"cm0": 0.05}}}}}"#,
+    )
+    .unwrap();
+    assert_eq!(
+        p.mission_changes(6),
+        ["mission.sim.aircraft.aero.cm0 = 0.05"],
+        "the episode's wind is not a mission change"
+    );
+    let mut env = TaskEnv::new(&p, 0).unwrap();
+    let e = (0..20)
+        .find_map(|s| env.reset(Some(s)).err())
+        .expect("a 9 m/s tail wind fails some take-offs");
+    assert!(matches!(e, TaskError::ResetFailed { .. }), "{e}");
+    assert!(
+        e.to_string()
+            .contains("mission.sim.aircraft.aero.cm0 = 0.05"),
+        "{e}"
+    );
+}
