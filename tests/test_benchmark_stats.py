@@ -101,15 +101,15 @@ def test_failed_episodes_are_excluded_from_iqms_and_rank_last():
 
 
 def test_every_metric_column_is_the_same_aggregate():
-    eps = [_episode("a", True, altitude_rms_m=float(k)) for k in range(8)]
-    eps += [_episode("b", True, altitude_rms_m=float(k)) for k in range(8, 16)]
+    eps = [_episode("a", True, altitude_rms_error_m=float(k)) for k in range(8)]
+    eps += [_episode("b", True, altitude_rms_error_m=float(k)) for k in range(8, 16)]
     rows, total = bm.summarize(eps, ["a", "b"], reps=300)
     assert set(total["metrics"]) == {m.key for m in bm.METRICS}
     for row in [*rows, total]:
         for stat in row["metrics"].values():
             assert set(stat) == {"iqm", "ci", "n"}
-    assert total["metrics"]["altitude_rms_m"]["iqm"] == pytest.approx(7.5)  # IQM of 0..15
-    assert rows[0]["metrics"]["altitude_rms_m"]["iqm"] == pytest.approx(3.5)
+    assert total["metrics"]["altitude_rms_error_m"]["iqm"] == pytest.approx(7.5)  # IQM of 0..15
+    assert rows[0]["metrics"]["altitude_rms_error_m"]["iqm"] == pytest.approx(3.5)
     assert "tension_peak_max_n" not in total  # no column of another aggregation
 
 

@@ -3,8 +3,8 @@ metrics, statistics with intervals, ``evaluate`` and ``compare``.
 
 - :mod:`.suites`: the scenario suites (``SUITES``) and the protocol version;
 - :mod:`.seeds`: the held-out evaluation seeds and the training seeds' check;
-- :mod:`.metrics`: the metrics, pure numpy functions on one logged episode (``EpisodeLog``),
-  and ``METRICS``, how each is aggregated;
+- :mod:`.metrics`: the metrics, the core's flight metrics of each episode (``episode_row``),
+  ``METRICS``, how each is aggregated, and ``EpisodeLog``, what the figures draw;
 - :mod:`.stats`: success with Wilson intervals, IQMs with stratified bootstrap intervals,
   probabilities of improvement and performance profiles (rliable);
 - :mod:`.policies` and :mod:`.sb3_models`: the policies it runs (``load_policy``);
@@ -22,25 +22,7 @@ The definitions, the rules and the seed ranges are in ``docs/benchmark.md``.
 
 from __future__ import annotations
 
-from tetherfly.benchmark.metrics import (
-    METRICS,
-    METRICS_BY_KEY,
-    PHASE_FIGURE_EIGHT,
-    EpisodeLog,
-    Metric,
-    altitude_errors,
-    crossings_per_cycle,
-    cycles_per_minute,
-    episode_metrics,
-    rms_and_peak,
-    self_crossings,
-    share_within,
-    success,
-    tension_stats,
-    thrust_energy_per_cycle,
-    turn_point_spread,
-    zone_switches,
-)
+from tetherfly.benchmark.metrics import METRICS, METRICS_BY_KEY, EpisodeLog, Metric, episode_row
 from tetherfly.benchmark.plots import plot_comparison, plot_profiles, policy_colors
 from tetherfly.benchmark.policies import (
     LoadedPolicy,
@@ -93,7 +75,6 @@ __all__ = [
     "METRICS",
     "METRICS_BY_KEY",
     "METRICS_VERSION",
-    "PHASE_FIGURE_EIGHT",
     "PROTOCOL_SEMVER",
     "README_METRICS",
     "SUITES",
@@ -103,14 +84,11 @@ __all__ = [
     "EpisodeLog",
     "LoadedPolicy",
     "Metric",
-    "altitude_errors",
     "check_actions",
     "check_spaces",
     "check_training_seeds",
     "compare",
-    "crossings_per_cycle",
-    "cycles_per_minute",
-    "episode_metrics",
+    "episode_row",
     "evaluate",
     "find_vecnormalize",
     "format_cell",
@@ -133,18 +111,10 @@ __all__ = [
     "protocol_version",
     "provenance_record",
     "readme_table",
-    "rms_and_peak",
     "run_config",
     "run_group",
-    "self_crossings",
-    "share_within",
-    "success",
     "summarize",
     "table_rows",
-    "tension_stats",
-    "thrust_energy_per_cycle",
-    "turn_point_spread",
     "wilson_interval",
     "write_results",
-    "zone_switches",
 ]

@@ -18,7 +18,7 @@ from tetherfly.benchmark.stats import DEFAULT_REPS, performance_profile, ranked_
 END_MARKERS = {"crash": "X", "stall": "v", "tether_limit": "s", "envelope": "D", "numerical": "*"}
 #: The metrics whose performance profiles are drawn (each lower-is-better).
 PROFILE_METRICS = (
-    "altitude_rms_m",
+    "altitude_rms_error_m",
     "altitude_max_drop_m",
     "tension_p95_n",
     "thrust_energy_per_cycle_j",

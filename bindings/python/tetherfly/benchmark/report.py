@@ -18,11 +18,11 @@ from tetherfly.benchmark.metrics import METRICS_BY_KEY
 #: The metric columns of the tables, in order (every key of ``METRICS`` is in the JSON).
 TABLE_METRICS = (
     "cycles_per_min",
-    "altitude_rms_m",
+    "altitude_rms_error_m",
     "altitude_max_drop_m",
     "tension_p95_n",
     "tension_peak_n",
-    "tether_out_max_m",
+    "tether_length_max_m",
     "roll_rms_deg",
     "aileron_rms_deg",
     "thrust_energy_per_cycle_j",
@@ -32,7 +32,7 @@ TABLE_METRICS = (
 #: The probabilities of improvement shown in the comparison tables.
 IMPROVEMENT_METRICS = (
     "success",
-    "altitude_rms_m",
+    "altitude_rms_error_m",
     "altitude_max_drop_m",
     "tension_p95_n",
     "thrust_energy_per_cycle_j",
@@ -185,10 +185,10 @@ def _json_safe(x: Any) -> Any:
 #: The columns of the README's benchmark table (twist joins them once the core computes it).
 README_METRICS = (
     "cycles_per_min",
-    "altitude_rms_m",
+    "altitude_rms_error_m",
     "altitude_max_drop_m",
     "tension_p95_n",
-    "tether_out_max_m",
+    "tether_length_max_m",
     "crossings_per_cycle",
 )
 

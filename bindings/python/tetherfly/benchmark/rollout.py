@@ -1,12 +1,11 @@
-"""Running a suite: one native batch per scenario group, one episode per seed, the episodes
-logged at each decision (:func:`run_group`); their metrics and statistics for one policy of one
-or several training runs (:func:`evaluate`) and for several policies against the reference
-(:func:`compare`).
+"""Running a suite: one native batch per scenario group, one episode per seed, each episode's
+flight metrics from the core's episode log and its path for the figures (:func:`run_group`);
+their statistics for one policy of one or several training runs (:func:`evaluate`) and for
+several policies against the reference (:func:`compare`).
 
-The rollout reads the observation by the names the core gives (``observation_names``) and the
-batch's state through ``render_state`` per sub-env and step; the latter, and the plant inputs
-of :mod:`._plant_inputs`, give way to the core's batch-aggregated episode metrics once they
-exist (issue 12, item 3).
+The core computes the metrics as the batch steps (``record_episodes=True``,
+``take_episodes()``); the rollout reads only the time and the position of every sub-env, in one
+``telemetry`` call per step, for the figures.
 """
 
 from __future__ import annotations
@@ -24,8 +23,7 @@ import numpy as np
 from tetherfly import _core
 from tetherfly._config import task_config, task_spec
 from tetherfly._core import ParameterError
-from tetherfly.benchmark._plant_inputs import PlantInputs
-from tetherfly.benchmark.metrics import EpisodeLog, episode_metrics
+from tetherfly.benchmark.metrics import EpisodeLog, episode_row
 from tetherfly.benchmark.policies import LoadedPolicy, check_actions, load_policy
 from tetherfly.benchmark.provenance import provenance_record
 from tetherfly.benchmark.stats import BOOTSTRAP_SEED, CONFIDENCE, DEFAULT_REPS, improvement_over
@@ -57,99 +55,70 @@ def run_group(
     on_step: Callable[[], None] | None = None,
     label: str = "policy",
 ) -> list[EpisodeLog]:
-    """One episode per seed of ``task_id`` with ``options`` (plus ``observe_ground_station``,
-    for the tether length; a policy of fewer inputs sees the first ones) on one native batch
-    (``policy`` None: the core's reference policy). Actions of another shape than the task's
-    raise :class:`tetherfly.ParameterError` naming ``label``."""
+    """One episode per seed of ``task_id`` with ``options`` (plus ``observe_ground_station``;
+    a policy of fewer inputs sees the first ones) on one native batch (``policy`` None: the
+    core's reference policy), until every episode has ended. Each log has the episode's row of
+    metrics (the core's episode summary, :func:`~.metrics.episode_row`) and its path at each
+    decision. Actions of another shape than the task's raise
+    :class:`tetherfly.ParameterError` naming ``label``."""
     config_json = run_config(task_id, options)
     config = json.loads(config_json)
     spec = task_spec(config_json)
     n = len(seeds)
-    core = _core.BatchEnv(config_json, n, 0, num_threads, "NextStep", None)
+    core = _core.BatchEnv(config_json, n, 0, num_threads, "NextStep", None, True)
     core.reset(np.asarray(seeds, dtype=np.uint64))
-    inputs = PlantInputs(config, spec)
-    airspeed = spec.observation_index("airspeed")
-    tether_length = spec.observation_index("tether_length")
-    active_zone = spec.observation_index("active_zone")
-    t_max = core.max_episode_steps + 1
-    cols: dict[str, list[np.ndarray]] = {
-        k: []
-        for k in ("t", "pos", "roll", "va", "ail", "thr", "ten", "slack", "len", "zone", "phase")
-    }
+    path = ["t_s", "position_xyz_m"]
+    times: list[np.ndarray] = []
+    positions: list[np.ndarray] = []
+    summaries: list[dict[str, Any] | None] = [None] * n
     alive = np.ones(n, dtype=bool)
-    length = np.full(n, t_max, dtype=int)
-    terminated = np.zeros(n, dtype=bool)
-    causes: list[str | None] = [None] * n
+    length = np.full(n, core.max_episode_steps + 1, dtype=int)
     state: Any = None
     start = np.ones(n, dtype=bool)
 
-    def record(obs: np.ndarray) -> None:
-        rs = [core.render_state(i) for i in range(n)]
-        cols["t"].append(np.asarray([r["t_s"] for r in rs]))
-        cols["pos"].append(np.stack([r["position_xyz_m"] for r in rs]))
-        cols["roll"].append(np.asarray([r["roll_rad"] for r in rs]))
-        cols["va"].append(obs[:, airspeed].astype(float))
-        cols["ten"].append(np.asarray([r["tether_tension_n"] for r in rs]))
-        cols["slack"].append(np.asarray([r["tether_slack_m"] for r in rs]))
-        cols["len"].append(obs[:, tether_length].astype(float))
-        # The observation's zone and the batch's phase (the phase is not set by a reset).
-        cols["zone"].append(np.sign(obs[:, active_zone]).astype(np.int8))
-        cols["phase"].append(core.phase.copy() if cols["phase"] else np.full(n, phase0, np.uint8))
+    def record() -> None:
+        now = core.telemetry(path)
+        times.append(now["t_s"])
+        positions.append(now["position_xyz_m"])
 
-    phase0 = _core.PHASE_NAMES.index(spec.reset_phase)
     obs = core.obs.copy()
-    record(obs)
-    for k in range(1, t_max):
+    record()
+    for k in range(1, core.max_episode_steps + 1):
         if policy is None:
             actions, state = core.predict_reference(obs, state, start)
         else:
             actions, state = policy(obs, state, start)
             actions = check_actions(label, actions, n, spec)
-        actions = np.ascontiguousarray(np.clip(actions, -1.0, 1.0), dtype=np.float32)
-        ail, thr = inputs(obs, actions)
-        cols["ail"].append(ail)
-        cols["thr"].append(thr)
         start = np.zeros(n, dtype=bool)
-        core.step(actions)
+        core.step(np.ascontiguousarray(actions, dtype=np.float32))
         obs = core.obs.copy()
-        record(obs)
-        done = alive & (core.terminated | core.truncated)
-        for e in np.flatnonzero(done).tolist():
-            length[e] = k + 1
-            terminated[e] = bool(core.terminated[e])
-            code = int(core.termination[e])
-            causes[e] = _core.TERMINATION_CAUSES[code] if code >= 0 else None
-        alive &= ~done
+        record()
+        for ep in core.take_episodes():
+            i = ep["env_index"]
+            if summaries[i] is None:  # what a sub-env does after its episode is discarded
+                summaries[i] = ep
+                length[i] = k + 1
+                alive[i] = False
         if on_step is not None:
             on_step()
         if not alive.any():
             break
-    cols["ail"].append(cols["ail"][-1])
-    cols["thr"].append(cols["thr"][-1])
-    arr = {k: np.stack(v, axis=0) for k, v in cols.items()}
-    high = config["mission"]["controller"]["high"]
-    targets = np.asarray([high["target_1_xyz_m"], high["target_2_xyz_m"]], dtype=float)
-    z_ref = float(targets[:, 2].mean())
+    t_s, pos = np.stack(times), np.stack(positions)
+    targets = np.asarray(spec.targets_xyz_m, dtype=float)
     logs = []
-    for i in range(n):
+    for i, ep in enumerate(summaries):
+        if ep is None:
+            raise _core.SimulationError(f"sub-env {i}: its episode did not end at the time limit")
         m = int(length[i])
         logs.append(
             EpisodeLog(
-                t_s=arr["t"][:m, i],
-                position_m=arr["pos"][:m, i],
-                roll_rad=arr["roll"][:m, i],
-                airspeed_m_s=arr["va"][:m, i],
-                aileron_rad=arr["ail"][:m, i],
-                thrust_n=arr["thr"][:m, i],
-                tension_n=arr["ten"][:m, i],
-                slack_m=arr["slack"][:m, i],
-                tether_length_m=arr["len"][:m, i],
-                active_zone=arr["zone"][:m, i],
-                phase=arr["phase"][:m, i],
-                terminated=bool(terminated[i]),
-                termination=causes[i],
-                z_ref_m=z_ref,
+                t_s=t_s[:m, i],
+                position_m=pos[:m, i],
+                terminated=bool(ep["terminated"]),
+                termination=ep["termination"],
+                z_ref_m=float(targets[:, 2].mean()),
                 targets_xyz_m=targets,
+                metrics=episode_row(ep),
                 meta={"seed": int(seeds[i]), "wind": config["wind"]},
             )
         )
@@ -280,12 +249,10 @@ def evaluate(
                     on_step=(lambda: bar.update(1)) if bar is not None else None,
                     label=run.label,
                 )
-                dt = task_spec(run_config(task_id, opts)).decision_period_s
                 for lg in group_logs:
                     lg.meta["run"] = k
-                    m = episode_metrics(lg, dt)
                     episodes.append(
-                        {"scenario": sc["name"], "run": k, "seed": lg.meta["seed"], **m}
+                        {"scenario": sc["name"], "run": k, "seed": lg.meta["seed"], **lg.metrics}
                     )
                 if k == 0:
                     logs.setdefault(sc["name"], []).extend(group_logs)

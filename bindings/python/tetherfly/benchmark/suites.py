@@ -27,7 +27,7 @@ from tetherfly.benchmark.seeds import held_out
 #: changes with any edit of the suites, the metrics' version or the model whatever this says.
 PROTOCOL_SEMVER = "2.0.0"
 #: Version of the metric definitions and of their aggregation rules (docs/benchmark.md).
-METRICS_VERSION = 2
+METRICS_VERSION = 3
 #: ``tetherfly_core::MODEL_VERSION`` (env-core/src/lib.rs) until the core exports it as
 #: ``_core.MODEL_VERSION``; a test compares the two (tests/test_benchmark_protocol.py).
 _MODEL_VERSION_UNTIL_EXPORTED = 1
