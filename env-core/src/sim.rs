@@ -491,13 +491,16 @@ impl Simulation {
     fn check_finite(&self) -> Result<(), Error> {
         let p = self.plant.position_ned_m();
         let v = self.plant.velocity_ned_m_s();
-        let finite = p.iter().chain(v.iter()).all(|x| x.is_finite())
+        // False for a NaN or an infinity too: one comparison per vector checks both.
+        let plausible = p.norm_squared() <= MAX_PLAUSIBLE_DISTANCE_M * MAX_PLAUSIBLE_DISTANCE_M
+            && v.norm_squared() <= MAX_PLAUSIBLE_SPEED_M_S * MAX_PLAUSIBLE_SPEED_M_S;
+        if plausible
             && self.gs.tether_out_m().is_finite()
-            && self.gs.spring_compression_m().is_finite();
-        let plausible = p.norm() <= MAX_PLAUSIBLE_DISTANCE_M && v.norm() <= MAX_PLAUSIBLE_SPEED_M_S;
-        if finite && plausible {
+            && self.gs.spring_compression_m().is_finite()
+        {
             Ok(())
         } else {
+            let finite = p.iter().chain(v.iter()).all(|x| x.is_finite());
             Err(Error::Diverged {
                 t_s: self.t_s,
                 what: format!(

@@ -326,7 +326,8 @@ def make_vec_env(
     ``VecMonitor`` (episode returns and lengths in ``infos[i]["episode"]``).
 
     ``seed``: sub-env i is seeded ``seed + i`` at the first reset (as SB3's own
-    ``make_vec_env``). ``num_threads``: the batch's thread pool (default: the machine's cores).
+    ``make_vec_env``). ``n_envs``: at most ``_core.MAX_NUM_ENVS``. ``num_threads``: the batch's
+    thread pool (default: the machine's cores; capped at ``n_envs`` and the cores).
     ``env_options``: the task options of ``gym.make`` plus ``render_mode`` and
     ``max_episode_steps``; episodes end where ``episode_duration_s`` and
     ``decision_period_s`` say (as ``gym.make``'s TimeLimit), or earlier at

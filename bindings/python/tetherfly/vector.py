@@ -57,11 +57,12 @@ def _autoreset_mode(value: AutoresetMode | str) -> AutoresetMode:
 class TetherflyGymVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     """N tetherfly environments of one task in one native batch (a ``gymnasium.vector.VectorEnv``).
 
-    Keyword arguments: ``num_envs``, ``max_episode_steps`` (truncation at the earlier of it
-    and the task's ``episode_duration_s``; default: the task's), ``render_mode``
-    (``"rgb_array"``), ``num_threads`` (default: the machine's cores), ``autoreset_mode`` (an
-    ``AutoresetMode`` or its value, default NEXT_STEP), and the single environment's task
-    options.
+    Keyword arguments: ``num_envs`` (at most ``_core.MAX_NUM_ENVS``), ``max_episode_steps``
+    (truncation at the earlier of it and the task's ``episode_duration_s``; default: the
+    task's), ``render_mode`` (``"rgb_array"``), ``num_threads`` (default: the machine's cores;
+    capped at ``num_envs`` and the cores, ``self.num_threads`` is the count used),
+    ``autoreset_mode`` (an ``AutoresetMode`` or its value, default NEXT_STEP), and the single
+    environment's task options.
 
     Infos are dicts of arrays with ``_key`` masks, as ``SyncVectorEnv`` over the single
     environments builds them: ``reward_terms`` (a dict per term), ``termination`` (cause name

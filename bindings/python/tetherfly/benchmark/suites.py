@@ -28,9 +28,6 @@ from tetherfly.benchmark.seeds import held_out
 PROTOCOL_SEMVER = "2.0.0"
 #: Version of the metric definitions and of their aggregation rules (docs/benchmark.md).
 METRICS_VERSION = 3
-#: ``tetherfly_core::MODEL_VERSION`` (env-core/src/lib.rs) until the core exports it as
-#: ``_core.MODEL_VERSION``; a test compares the two (tests/test_benchmark_protocol.py).
-_MODEL_VERSION_UNTIL_EXPORTED = 1
 
 #: The tasks a suite runs on, by the name ``evaluate`` and the CLI take.
 TASKS = {"figure-eight": FIGURE_EIGHT_ID, "takeoff": TAKEOFF_FIGURE_EIGHT_ID}
@@ -46,9 +43,9 @@ HARD_WIND_FACTORS = {
 
 
 def model_version() -> int:
-    """The version of the model's numbers (physics, controller, tasks) the results depend on."""
-    exported = getattr(_core, "MODEL_VERSION", None)
-    return int(exported) if exported is not None else _MODEL_VERSION_UNTIL_EXPORTED
+    """The version of the model's numbers (physics, controller, tasks) the results depend on:
+    the core's ``MODEL_VERSION`` (env-core/src/lib.rs)."""
+    return int(_core.MODEL_VERSION)
 
 
 def _takeoff_course_rad() -> float:
