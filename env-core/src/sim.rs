@@ -30,6 +30,13 @@ use crate::trim::Trim;
 use crate::wind::{Wind, WindParams};
 use serde::{Deserialize, Serialize};
 
+/// Farthest plausible position from the ground station (m): the line is at most 150 m long;
+/// after a release the glider cannot glide 10 km in a simulated mission.
+pub const MAX_PLAUSIBLE_DISTANCE_M: f64 = 1.0e4;
+/// Fastest plausible speed over ground (m/s): the glider dives at about 40 m/s and the
+/// strongest wind is tens of m/s; 200 m/s is reached only by a diverging integration.
+pub const MAX_PLAUSIBLE_SPEED_M_S: f64 = 200.0;
+
 /// Everything that defines a simulation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -85,10 +92,52 @@ impl SimParams {
         self.aircraft.validate()?;
         self.simplified.validate()?;
         self.tether.validate()?;
-        self.ground_station.validate()?;
+        self.ground_station
+            .validate()
+            .map_err(|e| e.within("ground_station"))?;
         self.wind.validate()?;
         self.sensors.validate()?;
-        self.launcher.validate()
+        self.launcher.validate()?;
+        self.check_line_at_rest()
+    }
+
+    /// The line paid out from the drum at rest ([`Simulation::new`]: the internal path, less
+    /// the tensioner loop at its mid-zone compression, plus the free line from the slide
+    /// pulley to the aircraft on the cradle) must lie within the winch's
+    /// [min_tether_out_m, max_tether_out_m]: checked here, naming the fields, rather than when
+    /// a reset builds the ground station.
+    fn check_line_at_rest(&self) -> Result<(), ParamError> {
+        let gs = &self.ground_station;
+        let [forward_m, up_m] = self.launcher.cradle_offset_m;
+        let free_m = forward_m.hypot(up_m);
+        let x_s0 = gs.initial_spring_compression_m();
+        let out_m = gs.internal_path_m - 2.0 * x_s0 + free_m;
+        let (lo, hi) = (gs.winch.min_tether_out_m, gs.winch.max_tether_out_m);
+        if (lo..=hi).contains(&out_m) {
+            return Ok(());
+        }
+        let (field, value) = if out_m < lo {
+            ("ground_station.winch.min_tether_out_m", lo)
+        } else {
+            ("ground_station.winch.max_tether_out_m", hi)
+        };
+        Err(ParamError::derived(
+            field,
+            value,
+            format!(
+                "{} the line out at rest, {out_m:.3} m = internal_path_m - 2 x_s0 + the {free_m:.3} \
+                 m from the slide pulley to the cradle (x_s0 = (x_s_i_m + x_s_ii_m) / 2 = \
+                 {x_s0:.3} m)",
+                if out_m < lo { "at most" } else { "at least" }
+            ),
+            &[
+                ("ground_station.internal_path_m", gs.internal_path_m),
+                ("ground_station.control.x_s_i_m", gs.control.x_s_i_m),
+                ("ground_station.control.x_s_ii_m", gs.control.x_s_ii_m),
+                ("launcher.cradle_offset_m[0]", forward_m),
+                ("launcher.cradle_offset_m[1]", up_m),
+            ],
+        ))
     }
 }
 
@@ -434,18 +483,30 @@ impl Simulation {
         }
     }
 
+    /// The state must be finite and plausible: within [`MAX_PLAUSIBLE_DISTANCE_M`] of the
+    /// station and slower than [`MAX_PLAUSIBLE_SPEED_M_S`]. A diverging integration grows by a
+    /// bounded factor per step (about 2 for a wing whose roll damping the step cannot
+    /// resolve), so it stops here within a step of leaving the plausible state, before an
+    /// absurd value reaches an observation, a reward or a record.
     fn check_finite(&self) -> Result<(), Error> {
         let p = self.plant.position_ned_m();
         let v = self.plant.velocity_ned_m_s();
-        if p.iter().chain(v.iter()).all(|x| x.is_finite())
+        // False for a NaN or an infinity too: one comparison per vector checks both.
+        let plausible = p.norm_squared() <= MAX_PLAUSIBLE_DISTANCE_M * MAX_PLAUSIBLE_DISTANCE_M
+            && v.norm_squared() <= MAX_PLAUSIBLE_SPEED_M_S * MAX_PLAUSIBLE_SPEED_M_S;
+        if plausible
             && self.gs.tether_out_m().is_finite()
             && self.gs.spring_compression_m().is_finite()
         {
             Ok(())
         } else {
+            let finite = p.iter().chain(v.iter()).all(|x| x.is_finite());
             Err(Error::Diverged {
                 t_s: self.t_s,
-                what: format!("non-finite state (position {p}, velocity {v})"),
+                what: format!(
+                    "{} state (position {p} m, velocity {v} m/s)",
+                    if finite { "implausible" } else { "non-finite" }
+                ),
             })
         }
     }

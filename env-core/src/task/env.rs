@@ -1,13 +1,18 @@
 //! [`TaskEnv`]: one environment instance: its simulation, its RNGs and the task's state.
 
 use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
 
 use super::action::{ActionValue, Command, check_action};
 use super::observation::{MAX_OBS_DIM, obs_dim, write_observation};
 use super::params::{TaskKind, TaskParams};
-use super::reward::{RewardAccumulator, RewardTerms};
+use super::reward::{
+    MAX_ALTITUDE_ERROR_M, MAX_EXCESS_LINE_M, MAX_PROGRESS_SPEED_M_S, MAX_TENSION_N,
+    RewardAccumulator, RewardTerms,
+};
 use super::{TaskError, TerminationCause};
 use crate::controller::{CONTROL_PERIOD_S, LowLevelController, Pattern, Phase, References, Target};
+use crate::error::ParamError;
 use crate::measurements::OnboardMeasurements;
 use crate::metrics::{FlightMetrics, Recorder};
 use crate::mission::{ClosedLoop, MissionEvents, SampledSystem};
@@ -22,6 +27,23 @@ pub const MAX_RESET_ATTEMPTS: u32 = 5;
 /// A FigureEight reset fails if the reference controller has not reached the safe altitude
 /// after this long (s); it does so in about 4 s in the paper's conditions.
 pub const MAX_TAKEOFF_S: f64 = 60.0;
+
+/// The state a copy of a [`TaskEnv`] takes over besides its parameters ([`TaskEnv::snapshot`]),
+/// in a serde form that pickles and unpickles across processes. `format` numbers the layout:
+/// a later format adds the episode in progress (an exact mid-episode copy) beside the seed
+/// sequence, and [`TaskEnv::restore`] refuses a format it does not know.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskEnvSnapshot {
+    pub format: u32,
+    /// The PCG64 seed sequence (its 128-bit state and increment).
+    pub seed_sequence: SimRng,
+}
+
+impl TaskEnvSnapshot {
+    /// The format this version writes and reads.
+    pub const FORMAT: u32 = 1;
+}
 
 /// What one step returns besides the observation (read with [`TaskEnv::observation`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -96,8 +118,7 @@ pub struct TaskEnv {
 impl TaskEnv {
     /// Validates the parameters; no episode yet (call [`TaskEnv::reset`]).
     pub fn new(params: &TaskParams, seed: u64) -> Result<Self, TaskError> {
-        let params = params.clone().normalized();
-        params.validate()?;
+        let params = params.checked()?;
         // Built once to check that the controller's parameters are consistent.
         LowLevelController::new(&params.mission.controller.low)?;
         Ok(Self {
@@ -160,6 +181,13 @@ impl TaskEnv {
                 }
                 Err(cause) => last = cause,
             }
+        }
+        let changes = self.params.mission_changes(6);
+        if !changes.is_empty() {
+            last.push_str(&format!(
+                "; the mission (the options' `params`) differs from the paper's in {}",
+                changes.join(", ")
+            ));
         }
         Err(TaskError::ResetFailed {
             attempts,
@@ -375,9 +403,11 @@ impl TaskEnv {
                 target = self.pattern.switched(target, pos);
             }
         }
-        // Progress toward the target that was active during this tick, then the switch.
+        // Progress toward the target that was active during this tick, then the switch. Each
+        // integrand is clipped to what a flight can produce (reward.rs: bounded by construction).
         let d = self.pattern.horizontal_distance_m(ep.target, pos);
-        acc.progress_m += ep.target_distance_m - d;
+        let max_progress = MAX_PROGRESS_SPEED_M_S * CONTROL_PERIOD_S;
+        acc.progress_m += (ep.target_distance_m - d).clamp(-max_progress, max_progress);
         ep.target_distance_m = d;
         if target != ep.target {
             if was_pattern {
@@ -395,10 +425,11 @@ impl TaskEnv {
         }
         let w = &self.params.reward;
         let z_ref = self.pattern.target_xyz_m(ep.target)[2];
-        acc.altitude_error_m_s += (pos[2] - z_ref).abs() * dt;
-        acc.tension_n_s += sim.tether().tension_n * dt;
+        acc.altitude_error_m_s += (pos[2] - z_ref).abs().min(MAX_ALTITUDE_ERROR_M) * dt;
+        acc.tension_n_s += sim.tether().tension_n.clamp(0.0, MAX_TENSION_N) * dt;
         let free_m = sim.ground_station().free_length_m();
-        acc.excess_line_m_s += (free_m - self.pattern.centre_distance_m()).max(0.0) * dt;
+        let excess_m = (free_m - self.pattern.centre_distance_m()).clamp(0.0, MAX_EXCESS_LINE_M);
+        acc.excess_line_m_s += excess_m * dt;
         acc.bank_excess_rad_s += (truth.roll_rad.abs() - w.bank_threshold_rad).max(0.0) * dt;
         if ep.recorder.is_some() {
             let record = Record::capture(sim, &self.guidance(ep));
@@ -493,6 +524,39 @@ impl TaskEnv {
     /// a policy must not read it).
     pub fn simulation(&self) -> Option<&Simulation> {
         self.episode.as_ref().map(|e| e.system.sim())
+    }
+
+    /// The seed sequence now: where the next seedless reset draws its episode seed.
+    pub fn seed_sequence(&self) -> &SimRng {
+        &self.seed_seq
+    }
+
+    /// What a copy takes over besides the parameters: today the seed sequence, so that the
+    /// copy's seedless resets draw the episodes this instance's would; not the episode in
+    /// progress (a copy starts without one: reset it).
+    pub fn snapshot(&self) -> TaskEnvSnapshot {
+        TaskEnvSnapshot {
+            format: TaskEnvSnapshot::FORMAT,
+            seed_sequence: self.seed_seq.clone(),
+        }
+    }
+
+    /// Takes over a [`TaskEnv::snapshot`] (of an instance with the same parameters, or
+    /// another): the episode in progress, if any, is dropped. A snapshot of another format is
+    /// refused by name.
+    pub fn restore(&mut self, snapshot: &TaskEnvSnapshot) -> Result<(), TaskError> {
+        if snapshot.format != TaskEnvSnapshot::FORMAT {
+            return Err(ParamError::new(
+                "snapshot.format",
+                snapshot.format,
+                format!("{} (this version's)", TaskEnvSnapshot::FORMAT),
+            )
+            .into());
+        }
+        self.seed_seq = snapshot.seed_sequence.clone();
+        self.episode = None;
+        self.obs = [0.0; MAX_OBS_DIM];
+        Ok(())
     }
 
     /// Records the flight metrics of every episode from the next reset on (off by default: it

@@ -249,3 +249,72 @@ fn termination_causes_have_stable_names() {
     let names: Vec<_> = all.iter().map(|c| c.name()).collect();
     assert_eq!(names, TerminationCause::NAMES);
 }
+
+#[test]
+fn a_restored_snapshot_continues_the_seed_sequence_and_drops_the_episode() {
+    let p = task_config(TAKEOFF_FIGURE_EIGHT_ID, r#"{"plant": "simplified"}"#).unwrap();
+    let mut a = TaskEnv::new(&p, 5).unwrap();
+    a.reset(None).unwrap();
+    a.step(&[0.0; 3]).unwrap();
+    let snap = a.snapshot();
+    let json = serde_json::to_string(&snap).unwrap();
+    let mut b = TaskEnv::new(&p, 99).unwrap();
+    b.reset(None).unwrap();
+    b.restore(&serde_json::from_str(&json).unwrap()).unwrap();
+    assert!(
+        b.is_done() && b.telemetry().is_none(),
+        "no episode after a restore"
+    );
+    for _ in 0..3 {
+        let obs_a = a.reset(None).unwrap().to_vec();
+        let obs_b = b.reset(None).unwrap().to_vec();
+        assert_eq!(a.episode_seed(), b.episode_seed());
+        assert_eq!(obs_a, obs_b);
+    }
+    let other = TaskEnvSnapshot { format: 2, ..snap };
+    let e = b.restore(&other).unwrap_err();
+    assert!(e.to_string().contains("snapshot.format"), "{e}");
+}
+
+#[test]
+fn every_reward_lies_within_the_specs_bound() {
+    // Random surfaces: crashes, stalls and tether snaps, every term at work.
+    let p = task_config(FIGURE_EIGHT_ID, r#"{"action_mode": "surfaces"}"#).unwrap();
+    let bound = TaskSpec::new(&p).unwrap().reward_bound;
+    assert!((bound - 62.357).abs() < 1e-3, "{bound}");
+    let mut env = TaskEnv::new(&p, 0).unwrap();
+    let mut rng = sim_rng(9);
+    for episode in 0..4 {
+        env.reset(Some(episode)).unwrap();
+        while !env.is_done() {
+            let a: [f32; 3] = std::array::from_fn(|_| rng.random_range(-1.0f32..=1.0));
+            let out = env.step(&a).unwrap();
+            assert!(out.reward.abs() <= bound, "{} > {bound}", out.reward);
+        }
+    }
+}
+
+#[test]
+fn a_failed_take_off_names_the_mission_fields_that_differ_from_the_papers() {
+    let p = task_config(
+        FIGURE_EIGHT_ID,
+        r#"{"wind": {"mean_speed_m_s": 9.0, "direction_from_rad": 3.14},
+            "params": {"sim": {"aircraft": {"aero": {"cm0": 0.05}}}}}"#,
+    )
+    .unwrap();
+    assert_eq!(
+        p.mission_changes(6),
+        ["mission.sim.aircraft.aero.cm0 = 0.05"],
+        "the episode's wind is not a mission change"
+    );
+    let mut env = TaskEnv::new(&p, 0).unwrap();
+    let e = (0..20)
+        .find_map(|s| env.reset(Some(s)).err())
+        .expect("a 9 m/s tail wind fails some take-offs");
+    assert!(matches!(e, TaskError::ResetFailed { .. }), "{e}");
+    assert!(
+        e.to_string()
+            .contains("mission.sim.aircraft.aero.cm0 = 0.05"),
+        "{e}"
+    );
+}

@@ -18,7 +18,7 @@ import math
 from typing import Any
 
 from tetherfly import _core
-from tetherfly._config import FIGURE_EIGHT_ID, TAKEOFF_FIGURE_EIGHT_ID, TETHER_2MM, task_config
+from tetherfly._config import FIGURE_EIGHT_ID, TAKEOFF_FIGURE_EIGHT_ID, task_config
 from tetherfly._core import ParameterError
 from tetherfly.benchmark.seeds import held_out
 
@@ -27,10 +27,7 @@ from tetherfly.benchmark.seeds import held_out
 #: changes with any edit of the suites, the metrics' version or the model whatever this says.
 PROTOCOL_SEMVER = "2.0.0"
 #: Version of the metric definitions and of their aggregation rules (docs/benchmark.md).
-METRICS_VERSION = 2
-#: ``tetherfly_core::MODEL_VERSION`` (env-core/src/lib.rs) until the core exports it as
-#: ``_core.MODEL_VERSION``; a test compares the two (tests/test_benchmark_protocol.py).
-_MODEL_VERSION_UNTIL_EXPORTED = 1
+METRICS_VERSION = 3
 
 #: The tasks a suite runs on, by the name ``evaluate`` and the CLI take.
 TASKS = {"figure-eight": FIGURE_EIGHT_ID, "takeoff": TAKEOFF_FIGURE_EIGHT_ID}
@@ -46,9 +43,9 @@ HARD_WIND_FACTORS = {
 
 
 def model_version() -> int:
-    """The version of the model's numbers (physics, controller, tasks) the results depend on."""
-    exported = getattr(_core, "MODEL_VERSION", None)
-    return int(exported) if exported is not None else _MODEL_VERSION_UNTIL_EXPORTED
+    """The version of the model's numbers (physics, controller, tasks) the results depend on:
+    the core's ``MODEL_VERSION`` (env-core/src/lib.rs)."""
+    return int(_core.MODEL_VERSION)
 
 
 def _takeoff_course_rad() -> float:
@@ -104,7 +101,7 @@ def _aircraft(mass_kg: float, cm0: float, cl_da: float) -> dict[str, Any]:
                 "airframe": {"mass_kg": mass_kg},
                 "aero": {"cm0": cm0, "cl_da": cl_da},
             },
-            "tether": dict(TETHER_2MM),
+            "tether": dict(_core.TETHER_PRESETS["2mm"]),
         }
     }
 
