@@ -1,13 +1,23 @@
 //! Prints a mission's main signals every `stride` samples (debugging aid).
 //!
-//! `cargo run --release -p tetherfly-core --example trace -- [wind] [seconds] [seed] [stride]`
+//! `cargo run --release -p tetherfly-core --example trace -- [wind] [seconds] [seed] [stride]
+//! ['<json patch>' [prototype]]` (the patch as in `common/patch.rs`; `prototype` for the
+//! prototype's sensor noise).
 
-use tetherfly_core::mission::{MissionParams, run_mission};
+#[path = "common/patch.rs"]
+mod patch;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+use tetherfly_core::mission::run_mission;
+use tetherfly_core::sensors::SensorParams;
+
+fn main() -> Result<(), patch::BoxError> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let wind = args.first().map_or("calm", String::as_str);
-    let mut params = MissionParams::preset(wind)?;
+    let patch = serde_json::from_str(args.get(4).map_or("{}", String::as_str))?;
+    let mut params = patch::preset_with_patch(wind, &patch)?;
+    if args.get(5).is_some_and(|s| s == "prototype") {
+        params.sim.sensors = SensorParams::prototype();
+    }
     params.duration_s = args.get(1).map_or(Ok(30.0), |s| s.parse())?;
     let seed: u64 = args.get(2).map_or(Ok(0), |s| s.parse())?;
     let stride: usize = args.get(3).map_or(Ok(5), |s| s.parse())?;

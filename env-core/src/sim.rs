@@ -116,6 +116,9 @@ pub struct Events {
     /// Total time spent past the stall in flight (s): a momentary stall in a gust or a tether
     /// snap shows as a fraction of a second, a departure from controlled flight as much more.
     pub stall_duration_s: f64,
+    /// Longest contiguous time past the stall in flight (s): one episode, where
+    /// `stall_duration_s` adds them all.
+    pub stall_longest_s: f64,
     /// All the tether paid out.
     pub tether_limit_s: Option<f64>,
 }
@@ -135,6 +138,8 @@ pub struct Simulation {
     inputs: ControlInputs,
     contact: Contact,
     events: Events,
+    /// Time past the stall since the current stall episode began (s); 0 in attached flow.
+    stall_run_s: f64,
     last_tether: TetherLoads,
     last_wind_ned_m_s: Vec3,
     tether_attached: bool,
@@ -185,6 +190,7 @@ impl Simulation {
             inputs: ControlInputs::default(),
             contact: Contact::OnSlide,
             events: Events::default(),
+            stall_run_s: 0.0,
             last_tether: TetherLoads::default(),
             last_wind_ned_m_s: Vec3::zeros(),
             tether_attached: true,
@@ -431,6 +437,10 @@ impl Simulation {
         if self.plant.stalled() {
             self.events.stall_s.get_or_insert(t);
             self.events.stall_duration_s += self.p.dt_s;
+            self.stall_run_s += self.p.dt_s;
+            self.events.stall_longest_s = self.events.stall_longest_s.max(self.stall_run_s);
+        } else {
+            self.stall_run_s = 0.0;
         }
     }
 

@@ -263,3 +263,42 @@ fn full_thrust_before_the_launch_does_not_free_the_aircraft() {
         "the slide's position hold resists the thrust"
     );
 }
+
+#[test]
+fn the_longest_stall_episode_is_one_episode_and_the_total_adds_them_all() {
+    use tetherfly_core::measurements::ControlInputs;
+    use tetherfly_core::trim::trim_straight_flight;
+    let mut params = SimParams {
+        wind: WindParams::calm(),
+        ..SimParams::default()
+    };
+    params.ground_station.launch_time_s = 1000.0;
+    let trim = trim_straight_flight(&params.aircraft, 13.0, 0.0).unwrap();
+    let mut sim = Simulation::new(&params, 0).unwrap();
+    sim.start_in_flight(&trim).unwrap();
+    sim.detach_tether();
+    // Full nose-up elevator for 1 s, then trim for 2 s, twice: two separate stalls.
+    let mut episodes = 0;
+    let mut was_stalled = false;
+    for k in 0..6000 {
+        let pulling = (k / 1000) % 3 == 0;
+        sim.set_inputs(ControlInputs {
+            aileron_rad: 0.0,
+            elevator_rad: if pulling { 0.34 } else { trim.elevator_rad },
+            thrust_n: trim.thrust_command_n,
+        });
+        sim.step().unwrap();
+        let stalled_now = sim.airframe_state().alpha_rad > 0.23;
+        episodes += usize::from(stalled_now && !was_stalled);
+        was_stalled = stalled_now;
+    }
+    let e = sim.events();
+    assert!(episodes >= 2, "{episodes} stall episodes");
+    assert!(e.stall_longest_s > 0.0);
+    assert!(
+        e.stall_longest_s < e.stall_duration_s - 1e-3,
+        "longest {} s of {} s in all",
+        e.stall_longest_s,
+        e.stall_duration_s
+    );
+}

@@ -54,7 +54,11 @@ fn the_tasks_metrics_of_the_reference_flight_are_the_missions() {
         m.altitude_rms_error_m,
         0.05
     ));
-    assert!(close(task.turn_roll_mean_deg, m.turn_roll_mean_deg, 0.5));
+    assert!(close(
+        task.turn_bank_plateau_deg,
+        m.turn_bank_plateau_deg,
+        0.5
+    ));
     assert!(close(task.aileron_p99_deg, m.aileron_p99_deg, 0.5));
     assert!(close(task.cycles_per_min, m.cycles_per_min, 0.05));
     assert!(close(task.turn_point_spread_m, m.turn_point_spread_m, 0.2));

@@ -443,8 +443,8 @@ const FIGURES: [Figure; 9] = [
         Tolerance::Relative(0.05),
     ),
     Figure::new(
-        "turn_roll_deg",
-        |m, _| m.turn_roll_mean_deg.unwrap_or(f64::NAN),
+        "turn_bank_deg",
+        |m, _| m.turn_bank_plateau_deg.unwrap_or(f64::NAN),
         Tolerance::Relative(0.05),
     ),
     Figure::new(

@@ -306,16 +306,35 @@ def summary_lines(traj: Any, m: dict[str, Any], wall_s: float) -> list[str]:
         f" (max {_fmt(m.get('impulse_peak_max_n'), 'N')}),"
         f" {_fmt(m.get('impulse_duration_median_s'), 's', 2)}"
     )
+    climb = m.get("climb_rate_mean_m_s")
+    climb_cv = m.get("climb_rate_cv")
     rows = [
         (
             "lift-off slide travel",
             "within 2 m of the rails",
             _fmt(m.get("liftoff_slide_travel_m"), "m", 2),
         ),
+        (
+            "climb rate (its variation)",
+            "constant (Fig. 12a)",
+            f"{_fmt(climb, 'm/s', 1)} ({_fmt(climb_cv, '%', 0, 100.0)})",
+        ),
+        ("longest stall", "none", _fmt(m.get("stall_longest_s"), "s", 2)),
         ("altitude error RMS", "3-4 m", _fmt(m.get("altitude_rms_error_m"), "m")),
         ("largest altitude drop", "< 10 m", _fmt(m.get("altitude_max_drop_m"), "m")),
         ("mean altitude error", "-", _fmt(m.get("altitude_mean_error_m"), "m")),
-        ("roll in the turns", "about 35 deg", _fmt(m.get("turn_roll_mean_deg"), "deg", 0)),
+        (
+            "settled turn bank (plateau)",
+            "about 35 deg",
+            f"{_fmt(m.get('turn_bank_plateau_deg'), 'deg', 0)} median, "
+            f"{_fmt(m.get('turn_bank_plateau_max_deg'), 'deg', 0)} largest turn",
+        ),
+        (
+            "pitch error straights / turns",
+            "-",
+            f"{_fmt(m.get('pitch_error_straight_deg'), 'deg', 1)} / "
+            f"{_fmt(m.get('pitch_error_turn_deg'), 'deg', 1)}",
+        ),
         (
             "aileron",
             "mostly within 10 deg, peaks ~15",
@@ -328,7 +347,28 @@ def summary_lines(traj: Any, m: dict[str, Any], wall_s: float) -> list[str]:
             _fmt(m.get("airspeed_error_free_median_m_s"), "m/s", 2),
         ),
         ("tether impulses (spring x k/2)", "3-8 N, 0.3-0.7 s", spring),
+        (
+            "pulls at the spring's end stop",
+            "none (peaks below its 9.6 N)",
+            _fmt(m.get("spring_end_stop_share"), "%", 0, 100.0),
+        ),
+        (
+            "airspeed dip in pulls (p90)",
+            "under 1 m/s",
+            _fmt(m.get("pull_airspeed_dip_p90_m_s"), "m/s", 2),
+        ),
+        (
+            "winch swings 0 <-> max",
+            "none (settles, Fig. 5)",
+            _fmt(m.get("winch_full_swings_per_min"), "/min", 1),
+        ),
         ("line tension impulses (true)", "not measured", line),
+        (
+            "line tension p99 / pull peak p90",
+            "not measured",
+            f"{_fmt(m.get('tension_settled_p99_n'), 'N')} / "
+            f"{_fmt(m.get('pull_tension_peak_p90_n'), 'N')}",
+        ),
         ("pattern", "a figure-of-eight", shape),
     ]
     window = m.get("window_start_s")

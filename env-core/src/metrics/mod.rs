@@ -16,8 +16,10 @@
 //! Cycles: a cycle runs from one switch to p^II to the next (within the pattern window).
 //! Percentiles are nearest-rank: the sorted sample at index round((n - 1) q).
 
+mod pulls;
 mod recorder;
 mod shape;
+mod turns;
 
 use serde::{Deserialize, Serialize};
 
@@ -36,6 +38,30 @@ pub const FREE_TENSION_N: f64 = 1.0;
 pub const IMPULSE_THRESHOLD_N: f64 = 1.5;
 /// Sampling of the XY path for the self-crossings (s): one point per 0.1 s.
 pub const CROSSING_PATH_PERIOD_S: f64 = 0.1;
+/// A sample is in a turn when its roll reference is at least this share of eq. 25's bound
+/// |p'|^2 / (g R_min) (within 5 %: the bound moves with the measured ground speed).
+pub const TURN_BOUND_SHARE: f64 = 0.95;
+/// Gaps shorter than this within a turn are bridged (s): a noisy ground speed makes the
+/// reference flicker about the bound.
+pub const TURN_GAP_S: f64 = 0.5;
+/// Shortest turn whose plateau counts (s).
+pub const TURN_MIN_S: f64 = 2.0;
+/// The roll-in excluded from each turn's plateau (s).
+pub const TURN_ROLL_IN_S: f64 = 1.0;
+/// The straights: |phi_ref| and |phi| below these (deg).
+pub const STRAIGHT_ROLL_REF_DEG: f64 = 5.0;
+pub const STRAIGHT_ROLL_DEG: f64 = 10.0;
+/// A pull's aftermath (s): its tension peak and airspeed dip are taken over the pull and this
+/// long after it.
+pub const PULL_AFTERMATH_S: f64 = 0.5;
+/// The spring counts as at its end stop within this of its travel (m).
+pub const END_STOP_MARGIN_M: f64 = 5e-4;
+/// A full-range winch swing: the reference from at most this share of the reel-out limit ...
+pub const SWING_LOW_SHARE: f64 = 0.1;
+/// ... to at least this share of it.
+pub const SWING_HIGH_SHARE: f64 = 0.9;
+/// The climb's figures start this long after lift-off (s): the rotation off the cradle.
+pub const CLIMB_SETTLE_S: f64 = 1.0;
 
 /// The figures of one flight. Fields are `None` where the flight did not get far enough.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -50,7 +76,17 @@ pub struct FlightMetrics {
     pub stalled: bool,
     /// Total time past the stall in flight (s).
     pub stall_duration_s: f64,
+    /// Longest contiguous time past the stall in flight (s).
+    pub stall_longest_s: f64,
     pub tether_limit_reached: bool,
+    // -- climb ---------------------------------------------------------------------------------
+    /// The climb from [`CLIMB_SETTLE_S`] after lift-off to the safe altitude (the controller's
+    /// climb phase): mean climb rate Z' (m/s), its coefficient of variation (standard deviation
+    /// over the mean: 0 for the paper's constant rate) and the largest pitch (deg). `None`
+    /// without a climb (a task episode that starts after it).
+    pub climb_rate_mean_m_s: Option<f64>,
+    pub climb_rate_cv: Option<f64>,
+    pub climb_pitch_max_deg: Option<f64>,
     // -- episode window ------------------------------------------------------------------------
     /// Time from the first to the last sample (s).
     pub duration_s: f64,
@@ -72,9 +108,18 @@ pub struct FlightMetrics {
     pub altitude_mean_error_m: Option<f64>,
     pub altitude_rms_error_m: Option<f64>,
     pub altitude_max_drop_m: Option<f64>,
-    /// Mean |roll| (deg) while the roll reference sits at the eq. 25 bound (the turns: |phi_ref|
-    /// >= 0.98 |p'|^2 / (g R_min)); `None` without such samples (or without roll references).
-    pub turn_roll_mean_deg: Option<f64>,
+    /// Settled turns (runs at eq. 25's bound, [`TURN_MIN_S`] long at least; module `turns`):
+    /// their number, the median over them of each turn's bank plateau (median |roll| after the
+    /// [`TURN_ROLL_IN_S`] roll-in) and the largest plateau (deg): the paper's "about 35 deg"
+    /// is a plateau (Fig. 11b). `None` without settled turns (or without roll references).
+    pub turn_count: usize,
+    pub turn_bank_plateau_deg: Option<f64>,
+    pub turn_bank_plateau_max_deg: Option<f64>,
+    /// Median pitch error theta - theta_ref (deg), away from pulls (tension below
+    /// [`FREE_TENSION_N`]): on the straights (|phi_ref| < [`STRAIGHT_ROLL_REF_DEG`], |phi| <
+    /// [`STRAIGHT_ROLL_DEG`]) and over the settled turns' plateaus.
+    pub pitch_error_straight_deg: Option<f64>,
+    pub pitch_error_turn_deg: Option<f64>,
     /// |roll| (deg): RMS, 95th percentile, largest.
     pub roll_rms_deg: Option<f64>,
     pub roll_p95_deg: Option<f64>,
@@ -102,6 +147,19 @@ pub struct FlightMetrics {
     pub spring_impulse_peak_median_n: Option<f64>,
     pub spring_impulse_peak_max_n: Option<f64>,
     pub spring_impulse_duration_median_s: Option<f64>,
+    /// The pulls (the spring impulses) seen through: the share whose compression reached the
+    /// end stop (within [`END_STOP_MARGIN_M`]); the 90th percentile of each pull's largest true
+    /// line tension (N) and of its airspeed dip, v_a at its start minus the lowest v_a (m/s),
+    /// and the largest dip, each over the pull and the [`PULL_AFTERMATH_S`] after it.
+    pub spring_end_stop_share: Option<f64>,
+    pub pull_tension_peak_p90_n: Option<f64>,
+    pub pull_airspeed_dip_p90_m_s: Option<f64>,
+    pub pull_airspeed_dip_max_m_s: Option<f64>,
+    /// 99th percentile of the line tension at the station over the pattern's samples (N).
+    pub tension_settled_p99_n: Option<f64>,
+    /// Full-range winch swings per minute: the winch reference from at most
+    /// [`SWING_LOW_SHARE`] of the law's reel-out limit to at least [`SWING_HIGH_SHARE`] of it.
+    pub winch_full_swings_per_min: Option<f64>,
     /// Complete figure-of-eight cycles, their frequency (cycles per minute over the time from
     /// the first to the last switch to p^II) and the self-crossings of the XY path per cycle
     /// (sampled every [`CROSSING_PATH_PERIOD_S`]; 1 for an eight, 0 for an oval).

@@ -2,12 +2,15 @@
 //! percentiles and the pattern's shape need, so that a batch can record every episode as it
 //! steps. [`FlightMetrics::from_log`] feeds a mission log through the same code.
 
+use super::pulls::Pulls;
 use super::shape::{mean_of, percentile, self_crossings};
+use super::turns::SettledTurns;
 use super::{
-    CROSSING_PATH_PERIOD_S, FREE_TENSION_N, FlightMetrics, IMPULSE_THRESHOLD_N,
-    MIN_PATTERN_SAMPLES, SETTLE_AFTER_FIRST_SWITCH_S,
+    CLIMB_SETTLE_S, CROSSING_PATH_PERIOD_S, END_STOP_MARGIN_M, FREE_TENSION_N, FlightMetrics,
+    IMPULSE_THRESHOLD_N, MIN_PATTERN_SAMPLES, SETTLE_AFTER_FIRST_SWITCH_S, STRAIGHT_ROLL_DEG,
+    STRAIGHT_ROLL_REF_DEG, SWING_HIGH_SHARE, SWING_LOW_SHARE,
 };
-use crate::frames::G_M_S2;
+use crate::controller::Phase;
 use crate::mission::{MissionEvents, MissionParams};
 use crate::telemetry::Record;
 
@@ -18,16 +21,31 @@ struct Impulses {
     closed: Vec<(usize, usize, f64)>,
 }
 
+/// What one sample did to an impulse.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Edge {
+    Started,
+    Ended,
+    None,
+}
+
 impl Impulses {
-    fn push(&mut self, k: usize, force_n: f64) {
+    fn push(&mut self, k: usize, force_n: f64) -> Edge {
         match (self.open, force_n > IMPULSE_THRESHOLD_N) {
-            (None, true) => self.open = Some((k, force_n.max(0.0))),
-            (Some((start, peak)), true) => self.open = Some((start, peak.max(force_n))),
+            (None, true) => {
+                self.open = Some((k, force_n.max(0.0)));
+                Edge::Started
+            }
+            (Some((start, peak)), true) => {
+                self.open = Some((start, peak.max(force_n)));
+                Edge::None
+            }
             (Some((start, peak)), false) => {
                 self.closed.push((start, k, peak));
                 self.open = None;
+                Edge::Ended
             }
-            (None, false) => {}
+            (None, false) => Edge::None,
         }
     }
 
@@ -60,8 +78,9 @@ struct Window {
     alt_err_sum: f64,
     alt_err_sq_sum: f64,
     max_drop_m: f64,
-    turn_roll_sum_deg: f64,
-    turn_roll_n: usize,
+    turns: SettledTurns,
+    /// theta - theta_ref on the straights away from pulls (deg).
+    pitch_errors_straight_deg: Vec<f64>,
     roll_deg: Vec<f64>,
     roll_sq_sum: f64,
     roll_peak_deg: f64,
@@ -71,8 +90,13 @@ struct Window {
     aileron_saturated: usize,
     aileron_peak_deg: f64,
     airspeed_err_free: Vec<f64>,
+    tension_n: Vec<f64>,
     tension: Impulses,
     spring: Impulses,
+    pulls: Pulls,
+    /// Full-range winch swings: the reference has been low since the last swing; the count.
+    winch_ref_low: bool,
+    winch_swings: usize,
     last_target: i8,
     /// The switch points (XY) per new target (index = target code).
     switch_points: [Vec<[f64; 2]>; 2],
@@ -86,12 +110,68 @@ struct Window {
     cycle: Option<(usize, Vec<[f64; 2]>, f64)>,
 }
 
+/// The mission's constants that enter the definitions.
+#[derive(Debug, Clone, Copy)]
+struct Definitions {
+    /// R_min of eq. 25 (m).
+    min_turn_radius_m: f64,
+    /// The low level's aileron limit (deg).
+    aileron_saturation_deg: f64,
+    /// k / 2 of the tensioner (N/m): the paper's tension reading k x_s / 2.
+    half_spring_stiffness_n_m: f64,
+    /// Compression that counts as the spring's end stop (m).
+    end_stop_m: f64,
+    /// The winch law's largest reel-out reference (m/s).
+    winch_max_speed_m_s: f64,
+}
+
+/// The climb from [`CLIMB_SETTLE_S`] after lift-off to the safe altitude (the controller's
+/// climb phase): sums of the climb rate and its square, and the largest pitch.
+#[derive(Debug, Clone, Copy, Default)]
+struct Climb {
+    liftoff_s: Option<f64>,
+    n: usize,
+    rate_sum: f64,
+    rate_sq_sum: f64,
+    pitch_max_deg: f64,
+}
+
+impl Climb {
+    fn push(&mut self, r: &Record) {
+        if self.liftoff_s.is_none() && !r.on_slide && r.phase == Phase::Climb.code() {
+            self.liftoff_s = Some(r.t_s);
+        }
+        let settled = self
+            .liftoff_s
+            .is_some_and(|t| r.t_s >= t + CLIMB_SETTLE_S - 1e-9);
+        if settled && r.phase == Phase::Climb.code() {
+            let vz = r.velocity_xyz_m_s[2];
+            self.n += 1;
+            self.rate_sum += vz;
+            self.rate_sq_sum += vz * vz;
+            self.pitch_max_deg = if self.n == 1 {
+                r.pitch_rad.to_degrees()
+            } else {
+                self.pitch_max_deg.max(r.pitch_rad.to_degrees())
+            };
+        }
+    }
+
+    fn fill(&self, m: &mut FlightMetrics) {
+        let Some(mean) = mean_of(self.rate_sum, self.n) else {
+            return;
+        };
+        let var = (self.rate_sq_sum / self.n as f64 - mean * mean).max(0.0);
+        m.climb_rate_mean_m_s = Some(mean);
+        m.climb_rate_cv = (mean.abs() > 1e-9).then(|| var.sqrt() / mean.abs());
+        m.climb_pitch_max_deg = Some(self.pitch_max_deg);
+    }
+}
+
 /// The flight metrics of one flight, fed one telemetry record per 50 Hz sample in time order.
 #[derive(Debug, Clone)]
 pub struct Recorder {
-    min_turn_radius_m: f64,
-    aileron_saturation_deg: f64,
-    half_spring_stiffness_n_m: f64,
+    defs: Definitions,
     n: usize,
     t_first_s: f64,
     t_last_s: f64,
@@ -103,6 +183,7 @@ pub struct Recorder {
     distance_max_m: f64,
     slack_sum: f64,
     slack_max_m: f64,
+    climb: Climb,
     window: Option<Window>,
 }
 
@@ -110,12 +191,17 @@ impl Recorder {
     /// A recorder for flights of the mission `params` (its turn radius, aileron limit and
     /// tensioner stiffness enter the definitions).
     pub fn new(params: &MissionParams) -> Self {
+        let gs = &params.sim.ground_station;
         Self {
-            min_turn_radius_m: params.controller.high.min_turn_radius_m,
-            aileron_saturation_deg: params.controller.low.aileron_limits_rad[1]
-                .abs()
-                .to_degrees(),
-            half_spring_stiffness_n_m: 0.5 * params.sim.ground_station.tensioner.stiffness_n_m,
+            defs: Definitions {
+                min_turn_radius_m: params.controller.high.min_turn_radius_m,
+                aileron_saturation_deg: params.controller.low.aileron_limits_rad[1]
+                    .abs()
+                    .to_degrees(),
+                half_spring_stiffness_n_m: 0.5 * gs.tensioner.stiffness_n_m,
+                end_stop_m: gs.tensioner.travel_m - END_STOP_MARGIN_M,
+                winch_max_speed_m_s: gs.control.max_speed_m_s,
+            },
             n: 0,
             t_first_s: 0.0,
             t_last_s: 0.0,
@@ -127,6 +213,7 @@ impl Recorder {
             distance_max_m: 0.0,
             slack_sum: -0.0,
             slack_max_m: 0.0,
+            climb: Climb::default(),
             window: None,
         }
     }
@@ -142,6 +229,7 @@ impl Recorder {
         self.distance_max_m = 0.0;
         self.slack_sum = -0.0;
         self.slack_max_m = 0.0;
+        self.climb = Climb::default();
         self.window = None;
     }
 
@@ -153,7 +241,6 @@ impl Recorder {
                 start_s: t_s + SETTLE_AFTER_FIRST_SWITCH_S,
                 alt_err_sum: -0.0,
                 alt_err_sq_sum: -0.0,
-                turn_roll_sum_deg: -0.0,
                 roll_sq_sum: -0.0,
                 aileron_sq_sum: -0.0,
                 ..Window::default()
@@ -176,13 +263,10 @@ impl Recorder {
         self.distance_max_m = self.distance_max_m.max(r.distance_m);
         self.slack_sum += r.slack_length_m;
         self.slack_max_m = self.slack_max_m.max(r.slack_length_m);
-        let (r_min, sat, half_k) = (
-            self.min_turn_radius_m,
-            self.aileron_saturation_deg,
-            self.half_spring_stiffness_n_m,
-        );
+        self.climb.push(r);
+        let defs = self.defs;
         if let Some(w) = self.window.as_mut().filter(|w| r.t_s >= w.start_s) {
-            w.push(r, r_min, sat, half_k);
+            w.push(r, &defs);
         }
     }
 
@@ -198,6 +282,7 @@ impl Recorder {
             crashed: ev.crash_s.is_some(),
             stalled: ev.stall_s.is_some(),
             stall_duration_s: ev.stall_duration_s,
+            stall_longest_s: ev.stall_longest_s,
             tether_limit_reached: ev.tether_limit_s.is_some(),
             duration_s: if self.n > 0 {
                 self.t_last_s - self.t_first_s
@@ -214,6 +299,7 @@ impl Recorder {
             slack_max_m: self.slack_max_m,
             ..FlightMetrics::default()
         };
+        self.climb.fill(&mut m);
         if let Some(w) = self.window.as_ref().filter(|w| w.n >= MIN_PATTERN_SAMPLES) {
             w.fill(&mut m);
         }
@@ -222,7 +308,7 @@ impl Recorder {
 }
 
 impl Window {
-    fn push(&mut self, r: &Record, r_min: f64, saturation_deg: f64, half_k: f64) {
+    fn push(&mut self, r: &Record, defs: &Definitions) {
         let k = self.n;
         match k {
             0 => self.t0_s = r.t_s,
@@ -237,10 +323,14 @@ impl Window {
         self.max_drop_m = self.max_drop_m.max(-e);
 
         let roll_deg = r.roll_rad.abs().to_degrees();
-        let v2: f64 = r.velocity_xyz_m_s.iter().map(|v| v * v).sum();
-        if r.roll_ref_rad.abs() >= 0.98 * v2 / (G_M_S2 * r_min) {
-            self.turn_roll_sum_deg += roll_deg;
-            self.turn_roll_n += 1;
+        self.turns.push(r, defs.min_turn_radius_m);
+        if r.roll_ref_rad.abs() < STRAIGHT_ROLL_REF_DEG.to_radians()
+            && roll_deg < STRAIGHT_ROLL_DEG
+            && r.tether_tension_n < FREE_TENSION_N
+            && r.pitch_ref_rad.is_finite()
+        {
+            self.pitch_errors_straight_deg
+                .push((r.pitch_rad - r.pitch_ref_rad).to_degrees());
         }
         self.roll_deg.push(roll_deg);
         self.roll_sq_sum += roll_deg * roll_deg;
@@ -250,15 +340,31 @@ impl Window {
         self.aileron_deg.push(ail);
         self.aileron_sq_sum += ail * ail;
         self.aileron_within_10 += usize::from(ail <= 10.0);
-        self.aileron_saturated += usize::from(ail >= 0.99 * saturation_deg);
+        self.aileron_saturated += usize::from(ail >= 0.99 * defs.aileron_saturation_deg);
         self.aileron_peak_deg = self.aileron_peak_deg.max(ail);
 
         if r.tether_tension_n < FREE_TENSION_N && r.airspeed_ref_m_s.is_finite() {
             self.airspeed_err_free
                 .push((r.airspeed_m_s - r.airspeed_ref_m_s).abs());
         }
+        self.tension_n.push(r.tether_tension_n);
         self.tension.push(k, r.tether_tension_n);
-        self.spring.push(k, half_k * r.spring_compression_m);
+        let edge = self
+            .spring
+            .push(k, defs.half_spring_stiffness_n_m * r.spring_compression_m);
+        self.pulls.push(
+            r,
+            edge == Edge::Started,
+            edge == Edge::Ended,
+            defs.end_stop_m,
+        );
+        let v_max = defs.winch_max_speed_m_s;
+        if r.winch_speed_ref_m_s <= SWING_LOW_SHARE * v_max {
+            self.winch_ref_low = true;
+        } else if r.winch_speed_ref_m_s >= SWING_HIGH_SHARE * v_max && self.winch_ref_low {
+            self.winch_swings += 1;
+            self.winch_ref_low = false;
+        }
 
         let xy = [r.position_xyz_m[0], r.position_xyz_m[1]];
         let switched = k > 0 && r.active_target != self.last_target;
@@ -298,7 +404,12 @@ impl Window {
         m.altitude_mean_error_m = mean_of(self.alt_err_sum, self.n);
         m.altitude_rms_error_m = mean_of(self.alt_err_sq_sum, self.n).map(f64::sqrt);
         m.altitude_max_drop_m = Some(self.max_drop_m);
-        m.turn_roll_mean_deg = mean_of(self.turn_roll_sum_deg, self.turn_roll_n);
+        let turns = self.turns.finished();
+        m.turn_count = turns.plateaus_deg.len();
+        m.turn_bank_plateau_deg = percentile(turns.plateaus_deg.clone(), 0.5);
+        m.turn_bank_plateau_max_deg = turns.plateaus_deg.iter().copied().reduce(f64::max);
+        m.pitch_error_turn_deg = percentile(turns.pitch_errors_deg, 0.5);
+        m.pitch_error_straight_deg = percentile(self.pitch_errors_straight_deg.clone(), 0.5);
         m.roll_rms_deg = mean_of(self.roll_sq_sum, self.n).map(f64::sqrt);
         m.roll_p95_deg = percentile(self.roll_deg.clone(), 0.95);
         m.roll_peak_deg = Some(self.roll_peak_deg);
@@ -320,6 +431,15 @@ impl Window {
             m.spring_impulse_peak_max_n,
             m.spring_impulse_duration_median_s,
         ) = self.spring.figures(dt);
+        let pulls = self.pulls.finished();
+        let pull_count = pulls.tension_peaks_n.len();
+        m.spring_end_stop_share =
+            (pull_count > 0).then(|| pulls.end_stop_count as f64 / pull_count as f64);
+        m.pull_tension_peak_p90_n = percentile(pulls.tension_peaks_n, 0.9);
+        m.pull_airspeed_dip_p90_m_s = percentile(pulls.airspeed_dips_m_s.clone(), 0.9);
+        m.pull_airspeed_dip_max_m_s = pulls.airspeed_dips_m_s.iter().copied().reduce(f64::max);
+        m.tension_settled_p99_n = percentile(self.tension_n.clone(), 0.99);
+        m.winch_full_swings_per_min = Some(60.0 * self.winch_swings as f64 / (n * dt));
         m.cycles = self.cycles;
         if self.cycles > 0 {
             let c = self.cycles as f64;

@@ -170,15 +170,143 @@ fn a_cleared_recorder_gives_the_figures_of_the_next_flight_alone() {
     assert_eq!(rec.metrics(&log.events), FlightMetrics::from_log(&log));
 }
 
+/// 60 s of hand-made records with settled turns, straights, two pulls and winch swings: the
+/// window runs from 10 s (the first switch at 0 s) to the end.
+fn turns_and_pulls_log() -> MissionLog {
+    let mut log = hand_made_log();
+    let v_max = log.params.sim.ground_station.control.max_speed_m_s;
+    let travel = log.params.sim.ground_station.tensioner.travel_m;
+    // At 13 m/s and R_min = 20 m, eq. 25's bound is 49.4 deg: a reference of 0.9 rad is at it.
+    let turns: [(f64, f64, f64); 4] = [
+        (12.0, 16.0, 40.0),
+        (20.0, 21.5, 70.0),
+        (25.0, 29.0, 45.0),
+        (30.0, 35.0, 50.0),
+    ];
+    log.records.truncate(3000);
+    for r in &mut log.records {
+        let t = r.t_s;
+        r.velocity_xyz_m_s = [13.0, 0.0, 0.0];
+        r.tether_tension_n = 0.0;
+        r.airspeed_m_s = 13.0;
+        r.pitch_rad = 8f64.to_radians();
+        if let Some(&(start, end, plateau)) = turns.iter().find(|(a, b, _)| (*a..*b).contains(&t)) {
+            // A 0.3 s flicker off the bound in the first turn is bridged.
+            let flicker = (14.0..14.3).contains(&t);
+            r.roll_ref_rad = if flicker { 0.0 } else { 0.9 };
+            // The roll-in: 30 deg in the first second; then a ramp through the plateau, +-5 deg
+            // (a median that included the roll-in would fall below the plateau).
+            r.roll_rad = if t < start + 1.0 {
+                30.0
+            } else {
+                plateau - 5.0 + 10.0 * (t - start - 1.0) / (end - start - 1.0)
+            }
+            .to_radians();
+            r.pitch_rad = -5f64.to_radians();
+        }
+        // Pulls: 6 N for 0.4 s (line 10 N, 20 N and 1.5 m/s of dip just after it), then one
+        // at the end stop (30 N, 3 m/s of dip).
+        if (40.0..40.4).contains(&t) {
+            r.spring_compression_m = 0.2;
+            r.tether_tension_n = 10.0;
+        }
+        if (40.6..40.62).contains(&t) {
+            r.tether_tension_n = 20.0;
+        }
+        if (40.7..40.72).contains(&t) {
+            r.airspeed_m_s = 11.5;
+        }
+        if (41.0..41.02).contains(&t) {
+            r.airspeed_m_s = 5.0; // past the pull's aftermath: not its dip
+        }
+        if (50.0..50.3).contains(&t) {
+            r.spring_compression_m = travel;
+            r.tether_tension_n = 30.0;
+            r.airspeed_m_s = if t >= 50.1 { 10.0 } else { 13.0 };
+        }
+        r.winch_speed_ref_m_s = if (45.0..45.5).contains(&t) || (55.0..55.5).contains(&t) {
+            v_max
+        } else {
+            0.0
+        };
+    }
+    log
+}
+
 #[test]
-fn undefined_references_give_no_turn_roll_and_no_airspeed_error() {
+fn settled_turns_have_their_plateau_after_the_roll_in_and_short_turns_do_not_count() {
+    let m = FlightMetrics::from_log(&turns_and_pulls_log());
+    // Plateaus 40, 45 and 50 deg (the 1.5 s turn at 70 deg is too short; the roll-in's 30 deg
+    // and the bridged flicker do not split or lower the first).
+    assert_eq!(m.turn_count, 3);
+    assert!((m.turn_bank_plateau_deg.unwrap() - 45.0).abs() < 1e-6);
+    assert!((m.turn_bank_plateau_max_deg.unwrap() - 50.0).abs() < 1e-6);
+    assert!((m.pitch_error_turn_deg.unwrap() + 5.0).abs() < 1e-9);
+    assert!((m.pitch_error_straight_deg.unwrap() - 8.0).abs() < 1e-9);
+}
+
+#[test]
+fn pulls_report_the_end_stop_the_line_peak_and_the_airspeed_dip_of_their_aftermath() {
+    let m = FlightMetrics::from_log(&turns_and_pulls_log());
+    assert_eq!(m.spring_impulse_count, 2);
+    assert_eq!(m.spring_end_stop_share, Some(0.5));
+    // Peaks 20 N (0.2 s after the first pull) and 30 N; dips 1.5 and 3 m/s (the 5 m/s sample
+    // 0.6 s after the first pull is outside its aftermath).
+    assert_eq!(m.pull_tension_peak_p90_n, Some(30.0));
+    assert_eq!(m.pull_airspeed_dip_p90_m_s, Some(3.0));
+    assert_eq!(m.pull_airspeed_dip_max_m_s, Some(3.0));
+    // 36 of the window's 2500 samples are loaded: the 99th percentile's rank falls on a 10 N one.
+    assert_eq!(m.tension_settled_p99_n, Some(10.0));
+    // Two swings from 0 to the reel-out limit in 50 s.
+    assert!((m.winch_full_swings_per_min.unwrap() - 2.4).abs() < 1e-9);
+    let mut first_only = turns_and_pulls_log();
+    first_only.records.truncate(2021); // up to 40.4 s: the pull ended, its aftermath cut
+    let m = FlightMetrics::from_log(&first_only);
+    assert_eq!(m.pull_tension_peak_p90_n, Some(10.0));
+    assert_eq!(m.spring_end_stop_share, Some(0.0));
+}
+
+#[test]
+fn the_climb_is_taken_from_a_second_after_lift_off_to_the_safe_altitude() {
+    use crate::controller::Phase;
+    let mut log = hand_made_log();
+    log.events.figure_eight_s = None;
+    log.records.truncate(500);
+    for r in &mut log.records {
+        let t = r.t_s;
+        r.on_slide = t < 1.0;
+        r.phase = if t < 0.9 {
+            Phase::WaitingOnSlide
+        } else if t < 6.0 {
+            Phase::Climb
+        } else {
+            Phase::Transition
+        }
+        .code();
+        r.velocity_xyz_m_s = [12.0, 0.0, if t < 3.0 { 8.0 } else { 10.0 }];
+        r.pitch_rad = if (4.0..4.02).contains(&t) { 0.7 } else { 0.6 };
+    }
+    let m = FlightMetrics::from_log(&log);
+    // From 2 s to 6 s: 50 samples at 8 m/s and 150 at 10 m/s.
+    assert!((m.climb_rate_mean_m_s.unwrap() - 9.5).abs() < 1e-9);
+    assert!((m.climb_rate_cv.unwrap() - 0.75f64.sqrt() / 9.5).abs() < 1e-9);
+    assert!((m.climb_pitch_max_deg.unwrap() - 0.7f64.to_degrees()).abs() < 1e-9);
+    // A flight that starts after the climb has none.
+    assert_eq!(
+        FlightMetrics::from_log(&hand_made_log()).climb_rate_mean_m_s,
+        None
+    );
+}
+
+#[test]
+fn undefined_references_give_no_turns_and_no_airspeed_error() {
     let mut log = hand_made_log();
     for r in &mut log.records {
         r.roll_ref_rad = f64::NAN;
         r.airspeed_ref_m_s = f64::NAN;
     }
     let m = FlightMetrics::from_log(&log);
-    assert_eq!(m.turn_roll_mean_deg, None);
+    assert_eq!((m.turn_count, m.turn_bank_plateau_deg), (0, None));
     assert_eq!(m.airspeed_error_free_median_m_s, None);
     assert!(m.altitude_rms_error_m.is_some());
 }
