@@ -21,7 +21,7 @@ fn flying(plant: PlantKind) -> Simulation {
     sim.set_inputs(ControlInputs {
         aileron_rad: 0.0,
         elevator_rad: trim.elevator_rad,
-        thrust_n: trim.thrust_command_n,
+        thrust_n: trim.thrust_command_n.expect("a powered trim"),
     });
     sim
 }

@@ -31,7 +31,7 @@ fn rtf(mut params: SimParams) -> Result<(f64, Vec<f64>), Box<dyn std::error::Err
     let inputs = ControlInputs {
         aileron_rad: 0.0,
         elevator_rad: trim.elevator_rad,
-        thrust_n: trim.thrust_command_n,
+        thrust_n: trim.thrust_command_n.ok_or("no powered trim at 13 m/s")?,
     };
     let steps = (SIM_SECONDS / params.dt_s).round() as usize;
     let mut rates = Vec::with_capacity(REPETITIONS);

@@ -8,16 +8,18 @@ use tetherfly_core::trim::{trim_glide, trim_straight_flight};
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let p = AircraftParams::default();
     println!(
-        "| airspeed | alpha | elevator | thrust delivered | thrust command |\n|---|---|---|---|---|"
+        "| airspeed | alpha | elevator | thrust delivered | thrust command | thrust available |\n|---|---|---|---|---|---|"
     );
     for v in [9.0, 13.0, 16.0] {
         let t = trim_straight_flight(&p, v, 0.0).ok_or("no trim")?;
         println!(
-            "| {v} m/s | {:.2} deg | {:+.1} deg | {:.2} N | {:.2} N |",
+            "| {v} m/s | {:.2} deg | {:+.1} deg | {:.2} N | {} | {:.2} N |",
             t.alpha_rad.to_degrees(),
             t.elevator_rad.to_degrees(),
             t.thrust_n,
             t.thrust_command_n
+                .map_or("beyond the motor".into(), |c| format!("{c:.2} N")),
+            p.propulsion.available_thrust_n(v)
         );
     }
     let g = trim_glide(&p, 13.0).ok_or("no glide")?;

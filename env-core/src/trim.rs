@@ -18,8 +18,10 @@ pub struct Trim {
     pub elevator_rad: f64,
     /// Thrust delivered (N).
     pub thrust_n: f64,
-    /// Thrust command u_m that delivers it at this airspeed (N).
-    pub thrust_command_n: f64,
+    /// Thrust command u_m that delivers it (N): the thrust itself, since the motor delivers its
+    /// command up to what it can give (`PropulsionParams::available_thrust_n`); `None` where the
+    /// trim needs more than that, or a negative thrust (a glide steeper than the polar's).
+    pub thrust_command_n: Option<f64>,
 }
 
 /// Residuals (X force, Z force, pitch moment) of steady flight at (alpha, elevator, thrust).
@@ -53,15 +55,15 @@ pub fn trim_straight_flight(
     for _ in 0..50 {
         let r = residuals(&aero, p, airspeed_m_s, flight_path_rad, x);
         if r.iter().all(|v| v.abs() < 1e-10) {
-            let v0 = p.propulsion.zero_thrust_speed_m_s;
-            let loss = p.propulsion.static_thrust_n * airspeed_m_s * airspeed_m_s / (v0 * v0);
+            let available = p.propulsion.available_thrust_n(airspeed_m_s);
             return Some(Trim {
                 airspeed_m_s,
                 flight_path_rad,
                 alpha_rad: x[0],
                 elevator_rad: x[1],
                 thrust_n: x[2],
-                thrust_command_n: x[2] + loss,
+                // An unpowered trim's thrust is zero to Newton's tolerance, of either sign.
+                thrust_command_n: (-1e-9..=available).contains(&x[2]).then_some(x[2].max(0.0)),
             });
         }
         // Jacobian by central differences; the 3x3 system is solved with nalgebra.
@@ -123,7 +125,11 @@ mod tests {
             "elevator {}",
             t.elevator_rad
         );
-        assert!(t.thrust_command_n < p.propulsion.static_thrust_n);
+        assert_eq!(t.thrust_command_n, Some(t.thrust_n));
+        // A climb steeper than the motor can power has no command.
+        let steep = trim_straight_flight(&p, 13.0, 1.2).expect("trim");
+        assert!(steep.thrust_n > p.propulsion.available_thrust_n(13.0));
+        assert_eq!(steep.thrust_command_n, None);
     }
 
     #[test]

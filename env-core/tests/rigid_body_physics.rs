@@ -29,7 +29,7 @@ fn trimmed(trim: &Trim, roll_rad: f64) -> SixDofAircraft {
     let inputs = ControlInputs {
         aileron_rad: 0.0,
         elevator_rad: trim.elevator_rad,
-        thrust_n: trim.thrust_command_n,
+        thrust_n: trim.thrust_command_n.unwrap(),
     };
     for _ in 0..3000 {
         a.actuate(&inputs, DT);
@@ -64,7 +64,7 @@ fn trimmed_level_flight_holds_altitude_and_speed() {
     let u = ControlInputs {
         aileron_rad: 0.0,
         elevator_rad: trim.elevator_rad,
-        thrust_n: trim.thrust_command_n,
+        thrust_n: trim.thrust_command_n.unwrap(),
     };
     fly(&mut a, 10.0, |_| u);
     let v = a.state.velocity_ned_m_s.norm();
@@ -83,7 +83,7 @@ fn right_bank_turns_the_course_clockwise_seen_from_above() {
     let u = ControlInputs {
         aileron_rad: 0.0,
         elevator_rad: trim.elevator_rad,
-        thrust_n: trim.thrust_command_n,
+        thrust_n: trim.thrust_command_n.unwrap(),
     };
     fly(&mut a, 1.5, |_| u);
     // Course measured from X (north) toward Y (east): clockwise from above is increasing.
@@ -97,7 +97,7 @@ fn positive_aileron_rolls_right() {
     let u = ControlInputs {
         aileron_rad: 0.05,
         elevator_rad: trim.elevator_rad,
-        thrust_n: trim.thrust_command_n,
+        thrust_n: trim.thrust_command_n.unwrap(),
     };
     fly(&mut a, 0.5, |_| u);
     let (roll, _, _) = euler_from_q_ned_from_body(&a.state.q_ned_from_body);
@@ -111,7 +111,7 @@ fn nose_up_elevator_pitches_up_and_climbs() {
     let u = ControlInputs {
         aileron_rad: 0.0,
         elevator_rad: trim.elevator_rad + 0.03,
-        thrust_n: trim.thrust_command_n,
+        thrust_n: trim.thrust_command_n.unwrap(),
     };
     fly(&mut a, 1.0, |_| u);
     let (_, pitch, _) = euler_from_q_ned_from_body(&a.state.q_ned_from_body);
@@ -189,7 +189,7 @@ fn steady_coordinated_turn_follows_eqs_4_and_5_at_small_bank() {
         ControlInputs {
             aileron_rad: 0.5 * (bank - roll) - 0.05 * p,
             elevator_rad: trim.elevator_rad + 0.3 * (trim.alpha_rad + 0.02 - pitch) - 0.02 * climb,
-            thrust_n: trim.thrust_command_n + 1.0,
+            thrust_n: trim.thrust_command_n.unwrap() + 1.0,
         }
     };
     fly(&mut a, 15.0, control);

@@ -285,7 +285,7 @@ fn the_longest_stall_episode_is_one_episode_and_the_total_adds_them_all() {
         sim.set_inputs(ControlInputs {
             aileron_rad: 0.0,
             elevator_rad: if pulling { 0.34 } else { trim.elevator_rad },
-            thrust_n: trim.thrust_command_n,
+            thrust_n: trim.thrust_command_n.unwrap(),
         });
         sim.step().unwrap();
         let stalled_now = sim.airframe_state().alpha_rad > 0.23;

@@ -73,7 +73,9 @@ fn the_tasks_metrics_of_the_reference_flight_are_the_missions() {
         "{}",
         task.duration_s
     );
-    assert!(task.tension_peak_n <= m.tension_peak_n);
+    // The task's window is a part of the mission's: its largest tension is at most the
+    // mission's (equal, to the observation's float32, when the peak falls in the pattern).
+    assert!(task.tension_peak_n <= m.tension_peak_n * (1.0 + 1e-6));
 }
 
 fn recording_batch(p: &TaskParams, n: usize, opts: BatchOptions) -> (BatchEnv, BatchBuffers) {

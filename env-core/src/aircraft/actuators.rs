@@ -65,15 +65,21 @@ impl Servo {
     }
 }
 
-/// Propeller and motor. The controller commands a thrust u_m (N, the paper's input); the motor
-/// controller sets the throttle for that static thrust, dt^2 = u_m / T_s, behind a first-order
-/// lag; the delivered thrust T = T_s (dt^2 - (V / V0)^2) falls with airspeed (Beard & McLain,
-/// 1st ed.), is never negative (a freewheeling propeller) and never exceeds the shaft power.
+/// The thrust commands the motor controller takes (N): the paper's u_m range, 0..20 N
+/// [PAPER Table II]. A command above what the motor gives saturates on the motor.
+pub const THRUST_COMMAND_RANGE_N: [f64; 2] = [0.0, 20.0];
+
+/// Propeller and motor. The controller commands a thrust u_m (N, the paper's input, within
+/// [`THRUST_COMMAND_RANGE_N`]); the motor follows it behind a first-order lag and delivers it
+/// as long as it can: T = min(u_m, T_s (1 - (V / V0)^2), P / V) (docs/model.md, "Aircraft":
+/// the full-throttle thrust falls with airspeed, Beard & McLain 1st ed., and the shaft power
+/// bounds it), never negative (a freewheeling propeller).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Propulsion {
     p: PropulsionParams,
     lag_gain: f64,
-    static_thrust_n: f64,
+    /// The lagged command (N).
+    command_n: f64,
 }
 
 impl Propulsion {
@@ -81,29 +87,22 @@ impl Propulsion {
         Self {
             p: p.clone(),
             lag_gain: lag_gain(dt_s, p.lag_time_constant_s),
-            static_thrust_n: 0.0,
+            command_n: 0.0,
         }
     }
 
-    /// Advances the throttle toward `command_n` and returns the thrust (N) at `airspeed_m_s`.
+    /// Advances the motor toward `command_n` and returns the thrust (N) at `airspeed_m_s`.
     #[inline]
     pub fn step(&mut self, command_n: f64, airspeed_m_s: f64) -> f64 {
-        let cmd = command_n.clamp(0.0, self.p.static_thrust_n);
-        self.static_thrust_n += self.lag_gain * (cmd - self.static_thrust_n);
+        let [lo, hi] = THRUST_COMMAND_RANGE_N;
+        self.command_n += self.lag_gain * (command_n.clamp(lo, hi) - self.command_n);
         self.thrust_n(airspeed_m_s)
     }
 
-    /// Thrust (N) at the current throttle and `airspeed_m_s`.
+    /// Thrust (N) at the current command and `airspeed_m_s`.
     #[inline]
     pub fn thrust_n(&self, airspeed_m_s: f64) -> f64 {
-        let v = airspeed_m_s.max(0.0);
-        let v0 = self.p.zero_thrust_speed_m_s;
-        let t = (self.static_thrust_n - self.p.static_thrust_n * (v * v) / (v0 * v0)).max(0.0);
-        if v > 0.0 {
-            t.min(self.p.max_power_w / v)
-        } else {
-            t
-        }
+        self.command_n.min(self.p.available_thrust_n(airspeed_m_s))
     }
 }
 
@@ -162,21 +161,52 @@ mod tests {
     }
 
     #[test]
-    fn thrust_falls_with_airspeed_and_saturates() {
-        let mut p = Propulsion::new(&PropulsionParams::default(), 1e-3);
+    fn the_command_is_delivered_up_to_what_the_motor_gives_at_the_airspeed() {
+        let p = PropulsionParams::default();
+        let mut m = Propulsion::new(&p, 1e-3);
         for _ in 0..2000 {
-            p.step(100.0, 0.0);
+            m.step(100.0, 0.0);
         }
-        assert!(
-            (p.thrust_n(0.0) - 20.0).abs() < 1e-9,
-            "static thrust saturates at 20 N"
-        );
-        assert!((p.thrust_n(13.0) - 20.0 * (1.0 - (13.0f64 / 30.0).powi(2))).abs() < 1e-9);
-        assert!(p.thrust_n(16.0) <= 290.0 / 16.0 + 1e-12, "power cap");
-        assert_eq!(p.thrust_n(31.0), 0.0, "no negative thrust");
+        // Any command beyond the motor saturates on it: T_s = 14 N static.
+        assert!((m.thrust_n(0.0) - 14.0).abs() < 1e-9, "{}", m.thrust_n(0.0));
+        // At 13 m/s the motor gives T_s (1 - (13/30)^2) = 11.37 N.
+        let available = 14.0 * (1.0 - (13.0f64 / 30.0).powi(2));
+        assert!((m.thrust_n(13.0) - available).abs() < 1e-9);
+        assert_eq!(m.thrust_n(31.0), 0.0, "no negative thrust");
+        // Below it the command is the thrust: no fixed loss.
         for _ in 0..2000 {
-            p.step(-5.0, 13.0);
+            m.step(5.0, 13.0);
         }
-        assert_eq!(p.thrust_n(13.0), 0.0);
+        assert!((m.thrust_n(13.0) - 5.0).abs() < 1e-9);
+        for _ in 0..2000 {
+            m.step(-5.0, 13.0);
+        }
+        assert!(m.thrust_n(13.0).abs() < 1e-9, "a negative command is 0");
+    }
+
+    #[test]
+    fn the_shaft_power_bounds_the_thrust_and_the_command_range_is_the_papers() {
+        // With the defaults T V peaks at 161 W (17 m/s), below the 290 W: a stronger motor
+        // shows the cap.
+        let p = PropulsionParams {
+            static_thrust_n: 40.0,
+            ..PropulsionParams::default()
+        };
+        let mut m = Propulsion::new(&p, 1e-3);
+        for _ in 0..2000 {
+            m.step(100.0, 16.0);
+        }
+        // The command stops at the paper's 20 N ...
+        assert!((m.thrust_n(0.0) - 20.0).abs() < 1e-9);
+        // ... and 20 N at 16 m/s would be 320 W: the cap gives 290 / 16.
+        assert!((m.thrust_n(16.0) - 290.0 / 16.0).abs() < 1e-9);
+        let d = PropulsionParams::default();
+        let peak = (1..300)
+            .map(|k| {
+                let v = 0.1 * k as f64;
+                v * d.available_thrust_n(v)
+            })
+            .fold(0.0, f64::max);
+        assert!(peak < 0.6 * d.max_power_w, "{peak}");
     }
 }

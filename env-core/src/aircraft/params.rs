@@ -171,28 +171,51 @@ impl Default for ServoParams {
     }
 }
 
-/// Propeller and motor: T = 1/2 rho S_p C_p [(V0 dt)^2 - V^2] (Beard & McLain 1st ed.), with the throttle dt set from the commanded thrust so that the
-/// static thrust equals the command; the thrust therefore falls with airspeed.
+/// Propeller and motor: the thrust the motor can give at full throttle,
+/// T_avail(V) = min(T_s (1 - (V / V0)^2), P / V) (Beard & McLain 1st ed.'s
+/// 1/2 rho S_p C_p [(k dt)^2 - V^2] at full throttle, with the shaft power's bound); the
+/// commanded thrust is delivered up to it (`actuators::Propulsion`). Sources: docs/model.md,
+/// "Aircraft" and "Sources of the parameters".
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PropulsionParams {
-    /// Static thrust at full throttle T_s (N): the paper's saturation. [PAPER Table II] (default: 20)
+    /// Static thrust at full throttle T_s (N). [DERIVED: momentum theory on the 0.22 m
+    /// propeller (disc 0.038 m^2) with 230-290 W of shaft power (0.8 of the 290-360 W motor,
+    /// Table I) and a figure of merit of 0.55-0.6 gives 12-14 N; the paper's 20 N is the
+    /// controller's saturation, more than this motor gives] (default: 14)
     pub static_thrust_n: f64,
-    /// Speed at which full-throttle thrust vanishes V0 (m/s). [EST 5.2] (default: 30)
+    /// Speed at which full-throttle thrust vanishes V0 (m/s): the pitch speed of a ~9x6
+    /// propeller near 12 000 rpm. [EST 5.2] (default: 30)
     pub zero_thrust_speed_m_s: f64,
     /// Shaft power cap (W): T V <= this. [PAPER Table I: 290 W rated] (default: 290)
     pub max_power_w: f64,
-    /// Throttle lag time constant (s). [EST 5.2] (default: 0.07)
+    /// Motor lag time constant (s). [EST 5.2] (default: 0.07)
     pub lag_time_constant_s: f64,
 }
 
 impl Default for PropulsionParams {
     fn default() -> Self {
         Self {
-            static_thrust_n: 20.0,
+            static_thrust_n: 14.0,
             zero_thrust_speed_m_s: 30.0,
             max_power_w: 290.0,
             lag_time_constant_s: 0.07,
+        }
+    }
+}
+
+impl PropulsionParams {
+    /// The most thrust the motor gives at `airspeed_m_s` (N): min(T_s (1 - (V/V0)^2), P/V),
+    /// never negative.
+    #[inline]
+    pub fn available_thrust_n(&self, airspeed_m_s: f64) -> f64 {
+        let v = airspeed_m_s.max(0.0);
+        let v0 = self.zero_thrust_speed_m_s;
+        let t = (self.static_thrust_n * (1.0 - (v * v) / (v0 * v0))).max(0.0);
+        if v > 0.0 {
+            t.min(self.max_power_w / v)
+        } else {
+            t
         }
     }
 }

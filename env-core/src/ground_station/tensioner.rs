@@ -25,7 +25,10 @@ pub struct TensionerParams {
     /// Maximum spring compression x_max (m), the travel between the end stops. Default 0.32
     /// [PAPER Table I].
     pub travel_m: f64,
-    /// Moving mass m_p of the pulley carriage (kg). Default 0.2 [EST: 0.1-0.3 kg for a pulley carriage, docs/model.md "Sources of the parameters"].
+    /// Moving mass m_p of the pulley carriage (kg). Default 0.1 [EST: a 40-60 mm pulley with
+    /// its bearing (30-50 g), a linear slider (50-100 g) and a third of the spring's mass; the
+    /// low end of 0.1-0.3 kg. Measured: 0.1 kg instead of 0.2 halves the pulls at the end stop
+    /// and the pull peaks (docs/model.md "Ground station")].
     pub carriage_mass_kg: f64,
     /// Damping ratio zeta of the carriage on its spring (-). Default 0.2 [EST,
     /// docs/model.md "Sources of the parameters"].
@@ -37,7 +40,7 @@ impl Default for TensionerParams {
         Self {
             stiffness_n_m: 60.0,
             travel_m: 0.32,
-            carriage_mass_kg: 0.2,
+            carriage_mass_kg: 0.1,
             damping_ratio: 0.2,
         }
     }
@@ -183,7 +186,7 @@ mod tests {
         // A period check catches a wrong factor on k, m_p or the wrap: omega_d =
         // omega_n sqrt(1 - zeta^2) with omega_n = sqrt(k / m_p).
         let p = TensionerParams::default();
-        let omega_n = (60.0f64 / 0.2).sqrt();
+        let omega_n = (p.stiffness_n_m / p.carriage_mass_kg).sqrt();
         let omega_d = omega_n * (1.0f64 - 0.04).sqrt();
         let mut t = Tensioner::at_rest(0.1);
         let dt = 1e-4;

@@ -139,13 +139,14 @@ fn feed_forward_tracks_the_slide_and_latches_at_braking() {
     let mut ff_samples = 0;
     let mut l_free_min = f64::INFINITY;
     let mut l_free_max = f64::NEG_INFINITY;
-    // A constant 3 N keeps the spring in zone b: only the feed-forward and the latch move the
-    // reference.
+    // The equilibrium tension keeps the spring in the middle of zone b: only the
+    // feed-forward and the latch move the reference.
+    let tension = gs.equilibrium_tension_n();
     for i in 0..2500 {
         let t = i as f64 * DT;
         let v_before = gs.slide_speed_m_s();
         let phase = p.slide.profile(t - p.launch_time_s).0;
-        gs.step(t, DT, 3.0, AIRCRAFT);
+        gs.step(t, DT, tension, AIRCRAFT);
         if phase == LaunchPhase::Accelerating && i % 10 == 0 {
             ff_samples += 1;
             assert_eq!(gs.winch_control_mode(), WinchControlMode::FeedForward);
@@ -191,9 +192,13 @@ fn zones_in_closed_loop_reel_in_hold_and_reel_out() {
         launch_time_s: 100.0,
         ..GroundStationParams::default()
     };
-    // Round hand-check numbers: 10 m/s^2 and 15 m/s at the line in zone c.
+    // Round hand-check numbers: thresholds 0.05 and 0.15 m, 10 m/s^2 and 15 m/s at the line in
+    // zone c, -2 m/s in zone a.
+    p.control.x_s_ii_m = 0.15;
+    p.control.x_s_iic_m = 0.235;
     p.control.zone_c_accel_m_s2 = 10.0;
     p.control.max_speed_m_s = 15.0;
+    p.control.min_speed_m_s = -2.0;
     let r_w = p.winch.drum_radius_m;
     // Zone a: slack tether. The spring relaxes to 0, the reference goes negative and settles at
     // the minimum (-2 m/s), and the winch reels in.
@@ -250,11 +255,11 @@ fn zones_in_closed_loop_reel_in_hold_and_reel_out() {
 fn geometry_of_the_ground_path() {
     let p = GroundStationParams::default();
     let gs = GroundStation::new(&p, 0.5).expect("valid");
-    // x_s0 = 0.1, so L_out = 0.5 + 2.0 - 0.2.
-    assert!((gs.tether_out_m() - 2.3).abs() < 1e-12);
+    // x_s0 = (x^I + x^II) / 2 = 0.075, so L_out = 0.5 + 2.0 - 0.15; T0 = 60 x 0.075 / 2.
+    assert!((gs.tether_out_m() - 2.35).abs() < 1e-12);
     assert!((gs.free_length_m() - 0.5).abs() < 1e-12);
-    assert_eq!(gs.spring_compression_m(), 0.1);
-    assert!((gs.equilibrium_tension_n() - 3.0).abs() < 1e-12);
+    assert!((gs.spring_compression_m() - 0.075).abs() < 1e-15);
+    assert!((gs.equilibrium_tension_n() - 2.25).abs() < 1e-12);
     assert_eq!(gs.internal_path_m(), 2.0);
     assert_eq!(gs.spring_zone(), SpringZone::B);
 

@@ -66,32 +66,40 @@ pub enum WinchControlMode {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct WinchControlParams {
-    /// Sample time Ts of the ground-station controller (s). Default 0.01 [EST].
+    /// Sample time Ts of the ground-station controller (s). Default 0.01 [EST; measured: 0.02 s
+    /// doubles the pulls at the end stop, 0.05 s stalls half the paper flights, docs/model.md
+    /// "Ground station" 6].
     pub sample_time_s: f64,
-    /// Threshold x_s^I between zones a and b (m). Default 0.05, i.e. T = 1.5 N [EST,
-    /// reconstruction: docs/model.md, "Sources of the parameters"].
+    /// Threshold x_s^I between zones a and b (m). Default 0.05, i.e. T = 1.5 N [EST; it must
+    /// sit above the sag tension at the slack one tolerates, or zone b holds a reel-out after
+    /// each pull while the sag keeps the spring in it: at 0.02 m (0.6 N) the slack ratchets to
+    /// 60-80 m (measured)].
     pub x_s_i_m: f64,
-    /// Threshold x_s^II between zones b and c (m). Default 0.15, i.e. T = 4.5 N [EST,
-    /// reconstruction].
+    /// Threshold x_s^II between zones b and c (m). Default 0.10, i.e. T = 3 N [EST, measured:
+    /// 0.10 instead of 0.15 halves the pulls that reach the end stop, the zone-c ramp starting
+    /// with more line in store].
     pub x_s_ii_m: f64,
     /// Zone-a scaling point x_s^{I,a} < x_s^I (m), where xbar = 1. Default 0.025 = x_s^I / 2
     /// [PAPER Sec. II-C guideline, EST value].
     pub x_s_ia_m: f64,
-    /// Zone-c scaling point x_s^{II,c} > x_s^II (m), where xbar = 1. Default 0.235 =
+    /// Zone-c scaling point x_s^{II,c} > x_s^II (m), where xbar = 1. Default 0.21 =
     /// (x_max + x_s^II) / 2 [PAPER Sec. II-C guideline, EST value].
     pub x_s_iic_m: f64,
     /// Zone-a reference acceleration at the line, acc_a r_w (m/s^2), negative. Default -5.0
-    /// [EST, the reconstruction's a^-].
+    /// [EST; -15 measured equivalent].
     pub zone_a_accel_m_s2: f64,
-    /// Zone-c reference acceleration at the line, acc_c r_w (m/s^2), positive. Default 40.0
-    /// [EST, calibrated: the reconstruction's first guess, 10, lets the winch fall behind
-    /// the climbing aircraft and the spring hits its stop; the drive can give 260 m/s^2].
+    /// Zone-c reference acceleration at the line, acc_c r_w (m/s^2), positive. Default 150
+    /// [EST, measured: the lowest rate with which no paper flight stalls; below 100 m/s^2 the
+    /// winch falls behind the climbing aircraft and the downwind legs, the spring hits its stop
+    /// and the snap stalls the glider; the drive can give 260 m/s^2].
     pub zone_c_accel_m_s2: f64,
     /// Minimum feedback reference at the line, ref_min r_w (m/s), negative (a reel-in), as the
-    /// paper requires. Default -2.0 [EST].
+    /// paper requires. Default -5.0 [EST, measured: a faster reel-in shortens the slack the
+    /// pattern makes; -8 m/s arrives faster at the next pull and loses more altitude].
     pub min_speed_m_s: f64,
     /// Maximum feedback reference at the line, ref_max r_w (m/s). Default 20.0 [EST,
-    /// calibrated: the aircraft climbs away at up to 16 m/s; below 20.8 m/s at rated speed].
+    /// measured: the aircraft recedes at up to 16 m/s downwind, and 15 m/s leaves the spring at
+    /// its stop there; 20.8 m/s at the rated speed].
     pub max_speed_m_s: f64,
     /// Time constant with which the latched take-off feed-forward fades out after the slide
     /// brakes (s): the paper's feed-forward acts "during the take-off transient" only, and the
@@ -105,12 +113,12 @@ impl Default for WinchControlParams {
         Self {
             sample_time_s: 0.01,
             x_s_i_m: 0.05,
-            x_s_ii_m: 0.15,
+            x_s_ii_m: 0.10,
             x_s_ia_m: 0.025,
-            x_s_iic_m: 0.235,
+            x_s_iic_m: 0.21,
             zone_a_accel_m_s2: -5.0,
-            zone_c_accel_m_s2: 100.0,
-            min_speed_m_s: -2.0,
+            zone_c_accel_m_s2: 150.0,
+            min_speed_m_s: -5.0,
             max_speed_m_s: 20.0,
             feed_forward_fade_s: 3.0,
         }
@@ -329,10 +337,16 @@ mod tests {
     use super::*;
 
     fn law() -> WinchLawRad {
-        // Round hand-check numbers (the defaults are calibrated and may move): 10 m/s^2 and
-        // 15 m/s at the line in zone c.
+        // Round hand-check numbers (the defaults are estimates and may move): thresholds 0.05
+        // and 0.15 m, 10 m/s^2 and 15 m/s at the line in zone c, -5 m/s^2 and -2 m/s in a.
         let p = WinchControlParams {
+            x_s_i_m: 0.05,
+            x_s_ii_m: 0.15,
+            x_s_ia_m: 0.025,
+            x_s_iic_m: 0.235,
+            zone_a_accel_m_s2: -5.0,
             zone_c_accel_m_s2: 10.0,
+            min_speed_m_s: -2.0,
             max_speed_m_s: 15.0,
             ..WinchControlParams::default()
         };

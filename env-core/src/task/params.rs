@@ -81,10 +81,10 @@ impl ActionMode {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub enum WindSpec {
     /// Each episode draws, uniformly, one of the paper's conditions from the episode RNG:
-    /// calm; front wind with a mean speed uniform in [4, 5] m/s; side wind uniform in [3, 4]
-    /// m/s from the right or the left of the take-off course (equally likely); the gusty
-    /// preset (its gusts draw their amplitudes in 3-4 m/s at 50 m). Front, side and gusty carry
-    /// MIL-F-8785C turbulence.
+    /// calm; front wind with a mean speed at 50 m uniform in [3, 4] m/s (the pilots' "3-4
+    /// m/s" aloft); side wind likewise, from the right or the left of the take-off course
+    /// (equally likely); the gusty preset. Front, side and gusty carry MIL-F-8785C turbulence
+    /// and the paper's gusts (amplitudes drawn in 3-4 m/s at 50 m).
     #[default]
     Random,
     /// A named preset ([`WindParams::preset`]) at every episode.
@@ -131,7 +131,7 @@ impl WindSpec {
             WindSpec::Random => Ok(match rng.random_range(0..4u32) {
                 0 => WindParams::calm(),
                 1 => WindParams {
-                    mean_speed_m_s: rng.random_range(4.0..=5.0),
+                    mean_speed_m_s: rng.random_range(3.0..=4.0),
                     ..WindParams::front(takeoff_course_rad)
                 },
                 2 => {
@@ -545,13 +545,13 @@ mod tests {
         for _ in 0..400 {
             let w = WindSpec::Random.draw(&mut rng, 0.0).unwrap();
             w.validate().unwrap();
-            let u = w.mean_speed_m_s;
+            let u = w.mean_speed_at_m_s(50.0);
             if u == 0.0 {
                 seen[0] += 1;
-            } else if w.gusts.rate_per_min > 0.0 {
+            } else if w == WindParams::gusty(0.0) {
                 seen[3] += 1;
             } else if w.direction_from_rad.abs() < 1e-12 {
-                assert!((4.0..=5.0).contains(&u), "front {u}");
+                assert!((3.0..=4.0).contains(&u), "front {u}");
                 seen[1] += 1;
             } else {
                 assert!((3.0..=4.0).contains(&u), "side {u}");

@@ -28,7 +28,9 @@ pub use dryden::{
 pub use field::Wind;
 pub use gusts::{Gust, MAX_ACTIVE_GUSTS};
 pub use params::{
-    GustDirection, GustParams, PRESET_NAMES, TurbulenceParams, W20_HEIGHT_M, WindParams,
+    FRONT_STRONG_AT_50M_M_S, GustDirection, GustParams, PAPER_REFERENCE_HEIGHT_M,
+    PAPER_WIND_AT_50M_M_S, PRESET_NAMES, SIDE_STRONG_AT_50M_M_S, STRONG_PRESET_NAMES,
+    TurbulenceParams, W20_HEIGHT_M, WindParams,
 };
 
 #[cfg(test)]

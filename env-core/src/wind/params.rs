@@ -12,8 +12,24 @@ use crate::frames::wrap_pi;
 /// rounded to the 6 m used throughout the project (docs/model.md, "Wind") so that with the default
 /// reference height W20 is exactly the configured mean speed.
 pub const W20_HEIGHT_M: f64 = 6.0;
-/// Names accepted by [`WindParams::preset`], in table order (docs/model.md, "Wind").
+/// The paper's test conditions, in table order (docs/model.md, "Wind"): the names the tasks
+/// take and [`WindParams::preset`] accepts.
 pub const PRESET_NAMES: [&str; 4] = ["calm", "front", "side", "gusty"];
+/// Winds beyond the paper's (the `hard` benchmark suite), also accepted by
+/// [`WindParams::preset`].
+pub const STRONG_PRESET_NAMES: [&str; 3] = ["front_strong", "side_strong", "gusty_strong"];
+/// The mean wind of the paper's tests at the target altitude (m/s): the pilots' "of the order
+/// of 3-4 m/s" at 50 m (Sec. IV-B), its midpoint. [PAPER]
+pub const PAPER_WIND_AT_50M_M_S: f64 = 3.5;
+/// The height the presets give their mean speed at (m): the paper's target altitude, the only
+/// height the paper gives a wind figure for aloft. [PAPER]
+pub const PAPER_REFERENCE_HEIGHT_M: f64 = 50.0;
+/// `front_strong` at 50 m (m/s): 4.5 m/s at 6 m (the paper's ground-level "4-5 m/s" read as a
+/// mean) on the log law with z0 = 0.03 m. [DERIVED]
+pub const FRONT_STRONG_AT_50M_M_S: f64 = 6.3;
+/// `side_strong` at 50 m (m/s): 3.5 m/s at 6 m (the ground-level "3-4 m/s") likewise.
+/// [DERIVED]
+pub const SIDE_STRONG_AT_50M_M_S: f64 = 4.9;
 
 /// Dryden turbulence (MIL-F-8785C low altitude).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -99,6 +115,18 @@ impl Default for GustParams {
     }
 }
 
+impl GustParams {
+    /// The paper's gusts: "always present, of the order of 3-4 m/s" at 50 m (Sec. IV-B),
+    /// 2 per minute, 2-4 s long, in random directions [EST: the paper gives no rate, duration
+    /// or direction].
+    pub fn paper() -> Self {
+        Self {
+            rate_per_min: 2.0,
+            ..Self::default()
+        }
+    }
+}
+
 /// The wind model's parameters. `Default` is no mean wind, turbulence on (which is zero without
 /// mean wind under the k W20 rule) and no gusts; the paper's test conditions are the presets.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -145,57 +173,82 @@ impl WindParams {
         }
     }
 
-    /// The paper's front-wind tests (Sec. IV-B, "front wind of about 4-5 m/s"): 4.5 m/s at 6 m
-    /// blowing against the take-off direction, i.e. coming from `takeoff_course_rad`, with
-    /// MIL-F-8785C turbulence. Units: rad.
-    pub fn front(takeoff_course_rad: f64) -> Self {
+    /// The wind the paper's pilots estimated at the 50 m target altitude in every test (Sec.
+    /// IV-B: "a moderate wind and wind gusts were always present, of the order of 3-4 m/s"):
+    /// [`PAPER_WIND_AT_50M_M_S`] at 50 m on the log law (2.5 m/s at 6 m), coming from
+    /// `direction_from_rad`, with MIL-F-8785C turbulence (sigma_w = 0.1 W20) and the paper's
+    /// gusts ([`GustParams::paper`]). One monotonic profile cannot also make the ground-level
+    /// figures means (docs/model.md, "Wind", 4). Units: m/s, rad.
+    fn paper_aloft(speed_at_50m_m_s: f64, direction_from_rad: f64) -> Self {
         Self {
-            mean_speed_m_s: 4.5,
-            direction_from_rad: wrap_pi(takeoff_course_rad),
+            mean_speed_m_s: speed_at_50m_m_s,
+            reference_height_m: PAPER_REFERENCE_HEIGHT_M,
+            direction_from_rad: wrap_pi(direction_from_rad),
+            gusts: GustParams::paper(),
             ..Self::default()
         }
     }
 
-    /// The paper's side-wind tests ("side wind of about 3-4 m/s"): 3.5 m/s at 6 m coming from the
-    /// right of the take-off direction (from gamma_to + pi/2), with MIL-F-8785C turbulence.
+    /// The paper's front-wind tests (Sec. IV-B, "front wind of about 4-5 m/s" at the ground):
+    /// the paper's wind aloft (3.5 m/s at 50 m, turbulence, gusts) blowing against the
+    /// take-off direction, i.e. coming from `takeoff_course_rad`. Units: rad.
+    pub fn front(takeoff_course_rad: f64) -> Self {
+        Self::paper_aloft(PAPER_WIND_AT_50M_M_S, takeoff_course_rad)
+    }
+
+    /// The paper's side-wind tests ("side wind of about 3-4 m/s" at the ground): the paper's
+    /// wind aloft coming from the right of the take-off direction (from gamma_to + pi/2).
     /// Units: rad.
     pub fn side(takeoff_course_rad: f64) -> Self {
-        Self {
-            mean_speed_m_s: 3.5,
-            direction_from_rad: wrap_pi(takeoff_course_rad + FRAC_PI_2),
-            ..Self::default()
-        }
+        Self::paper_aloft(PAPER_WIND_AT_50M_M_S, takeoff_course_rad + FRAC_PI_2)
     }
 
-    /// The conditions the paper reports at the 50 m target altitude ("a moderate wind and wind
-    /// gusts ... of the order of 3-4 m/s", estimated by pilots): 2.5 m/s at 6 m (3.5 m/s at 50 m
-    /// with z0 = 0.03 m) from 45 degrees right of the take-off course, between the paper's front
-    /// and side cases [EST]; MIL-F-8785C turbulence; gusts of 3-4 m/s at 50 m, 2 per minute,
-    /// 2-4 s long, random directions [EST]. Units: rad.
+    /// The paper's wind aloft from 45 degrees right of the take-off course, between the front
+    /// and side cases [EST]. Units: rad.
     pub fn gusty(takeoff_course_rad: f64) -> Self {
-        Self {
-            mean_speed_m_s: 2.5,
-            direction_from_rad: wrap_pi(takeoff_course_rad + FRAC_PI_4),
-            gusts: GustParams {
-                rate_per_min: 2.0,
-                ..GustParams::default()
-            },
-            ..Self::default()
-        }
+        Self::paper_aloft(PAPER_WIND_AT_50M_M_S, takeoff_course_rad + FRAC_PI_4)
     }
 
-    /// The preset named `name` (one of [`PRESET_NAMES`]) for the given take-off course (rad).
+    /// Stronger than the paper's conditions (the `hard` benchmark suite): the front wind of
+    /// the first presets, 4.5 m/s at 6 m read as a mean, i.e. [`FRONT_STRONG_AT_50M_M_S`] at
+    /// 50 m, with turbulence and the paper's gusts. Units: rad.
+    pub fn front_strong(takeoff_course_rad: f64) -> Self {
+        Self::paper_aloft(FRONT_STRONG_AT_50M_M_S, takeoff_course_rad)
+    }
+
+    /// The side wind of the first presets, 3.5 m/s at 6 m read as a mean
+    /// ([`SIDE_STRONG_AT_50M_M_S`] at 50 m), from the right, with turbulence and gusts.
+    /// Units: rad.
+    pub fn side_strong(takeoff_course_rad: f64) -> Self {
+        Self::paper_aloft(SIDE_STRONG_AT_50M_M_S, takeoff_course_rad + FRAC_PI_2)
+    }
+
+    /// [`SIDE_STRONG_AT_50M_M_S`] from the gusty preset's quartering direction [EST].
+    /// Units: rad.
+    pub fn gusty_strong(takeoff_course_rad: f64) -> Self {
+        Self::paper_aloft(SIDE_STRONG_AT_50M_M_S, takeoff_course_rad + FRAC_PI_4)
+    }
+
+    /// The preset named `name` (one of [`PRESET_NAMES`] or [`STRONG_PRESET_NAMES`]) for the
+    /// given take-off course (rad).
     pub fn preset(name: &str, takeoff_course_rad: f64) -> Result<Self, ParamError> {
         let p = match name {
             "calm" => Self::calm(),
             "front" => Self::front(takeoff_course_rad),
             "side" => Self::side(takeoff_course_rad),
             "gusty" => Self::gusty(takeoff_course_rad),
+            "front_strong" => Self::front_strong(takeoff_course_rad),
+            "side_strong" => Self::side_strong(takeoff_course_rad),
+            "gusty_strong" => Self::gusty_strong(takeoff_course_rad),
             _ => {
                 return Err(ParamError::new(
                     "wind.preset",
                     format!("{name:?}"),
-                    format!("one of {}", PRESET_NAMES.join(", ")),
+                    format!(
+                        "one of {}, {}",
+                        PRESET_NAMES.join(", "),
+                        STRONG_PRESET_NAMES.join(", ")
+                    ),
                 ));
             }
         };

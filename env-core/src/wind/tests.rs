@@ -7,7 +7,7 @@ use super::*;
 use crate::frames::Vec3;
 use crate::rng::{SimRng, sim_rng};
 use rand::Rng;
-use std::f64::consts::FRAC_PI_2;
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
 fn wind(p: &WindParams, seed: u64) -> (Wind, SimRng) {
     let mut rng = sim_rng(seed);
@@ -405,14 +405,14 @@ fn turbulence_axes_follow_the_mean_wind() {
 fn front_wind_blows_against_the_takeoff_course() {
     let (w, _) = wind(&WindParams::front(0.0), 1);
     assert_vec_close(
-        &w.mean_velocity_ned_m_s(6.0),
-        &Vec3::new(-4.5, 0.0, 0.0),
+        &w.mean_velocity_ned_m_s(50.0),
+        &Vec3::new(-3.5, 0.0, 0.0),
         1e-12,
     );
     for &g in &[0.7, -2.0, 3.0] {
         let (w, _) = wind(&WindParams::front(g), 1);
         let course = Vec3::new(g.cos(), g.sin(), 0.0);
-        assert!((w.mean_velocity_ned_m_s(6.0).dot(&course) + 4.5).abs() < 1e-12);
+        assert!((w.mean_velocity_ned_m_s(50.0).dot(&course) + 3.5).abs() < 1e-12);
     }
 }
 
@@ -421,30 +421,59 @@ fn side_wind_comes_from_the_right() {
     let (w, _) = wind(&WindParams::side(0.0), 1);
     // Flying north, the right is east: the wind comes from the east and blows west.
     assert_vec_close(
-        &w.mean_velocity_ned_m_s(6.0),
+        &w.mean_velocity_ned_m_s(50.0),
         &Vec3::new(0.0, -3.5, 0.0),
         1e-12,
     );
     for &g in &[0.7, -2.0, 3.0] {
         let (w, _) = wind(&WindParams::side(g), 1);
         let right = Vec3::new(-g.sin(), g.cos(), 0.0);
-        let v = w.mean_velocity_ned_m_s(6.0);
+        let v = w.mean_velocity_ned_m_s(50.0);
         assert!((v.dot(&right) + 3.5).abs() < 1e-12, "{v}");
     }
 }
 
 #[test]
-fn gusty_preset_has_the_papers_50m_conditions() {
-    let p = WindParams::gusty(0.0);
-    let at50 = p.mean_speed_at_m_s(50.0);
-    assert!((3.0..=4.0).contains(&at50), "{at50}");
-    assert!(p.sigma_w_m_s() > 0.0);
-    assert_eq!(p.gusts.rate_per_min, 2.0);
+fn every_windy_preset_has_the_papers_50m_conditions_and_the_ground_reads_less() {
+    for (p, from) in [
+        (WindParams::front(0.0), 0.0),
+        (WindParams::side(0.0), FRAC_PI_2),
+        (WindParams::gusty(0.0), FRAC_PI_4),
+    ] {
+        // 3.5 m/s mean at the 50 m target altitude, from the preset's direction ...
+        assert!((p.mean_speed_at_m_s(50.0) - 3.5).abs() < 1e-12);
+        assert!((p.direction_from_rad - from).abs() < 1e-12);
+        // ... 2.5 m/s at 6 m on the log law (z0 = 0.03 m), so sigma_w = 0.1 W20 = 0.25 m/s ...
+        assert!((p.w20_m_s() - 2.50).abs() < 0.01, "{}", p.w20_m_s());
+        assert!((p.sigma_w_m_s() - 0.1 * p.w20_m_s()).abs() < 1e-12);
+        // ... and the paper's gusts, 3-4 m/s at 50 m, in every windy test.
+        assert_eq!(p.gusts, GustParams::paper());
+        assert_eq!(p.gusts.rate_per_min, 2.0);
+        assert_eq!(
+            (p.gusts.amplitude_min_m_s, p.gusts.amplitude_max_m_s),
+            (3.0, 4.0)
+        );
+        assert_eq!(p.gusts.reference_height_m, 50.0);
+    }
+}
+
+#[test]
+fn the_strong_presets_are_the_first_presets_ground_winds_read_as_means() {
+    // 4.5 and 3.5 m/s at 6 m on the log law with z0 = 0.03 m: 6.3 and 4.9 m/s at 50 m.
+    for (p, at_6m) in [
+        (WindParams::front_strong(0.0), 4.5),
+        (WindParams::side_strong(0.0), 3.5),
+        (WindParams::gusty_strong(0.0), 3.5),
+    ] {
+        assert!((p.w20_m_s() - at_6m).abs() < 0.01, "{}", p.w20_m_s());
+        assert!(p.mean_speed_at_m_s(50.0) > PAPER_WIND_AT_50M_M_S);
+        assert_eq!(p.gusts, GustParams::paper());
+    }
+    assert!((WindParams::front_strong(0.3).direction_from_rad - 0.3).abs() < 1e-12);
     assert_eq!(
-        (p.gusts.amplitude_min_m_s, p.gusts.amplitude_max_m_s),
-        (3.0, 4.0)
+        WindParams::side_strong(0.3).direction_from_rad,
+        WindParams::side(0.3).direction_from_rad
     );
-    assert_eq!(p.gusts.reference_height_m, 50.0);
 }
 
 #[test]
@@ -462,14 +491,17 @@ fn calm_is_exactly_zero_everywhere() {
 
 #[test]
 fn preset_names_round_trip() {
-    for name in PRESET_NAMES {
+    for name in PRESET_NAMES.iter().chain(&STRONG_PRESET_NAMES) {
         let g = 0.4;
         let p = WindParams::preset(name, g).unwrap();
-        let direct = match name {
+        let direct = match *name {
             "calm" => WindParams::calm(),
             "front" => WindParams::front(g),
             "side" => WindParams::side(g),
             "gusty" => WindParams::gusty(g),
+            "front_strong" => WindParams::front_strong(g),
+            "side_strong" => WindParams::side_strong(g),
+            "gusty_strong" => WindParams::gusty_strong(g),
             _ => unreachable!(),
         };
         assert_eq!(p, direct, "{name}");
@@ -486,7 +518,7 @@ fn preset_names_round_trip() {
     assert_eq!(e.field, "wind.preset");
     let msg = e.to_string();
     assert!(
-        msg.contains("stormy") && msg.contains("calm, front, side, gusty"),
+        msg.contains("stormy") && msg.contains("calm, front, side, gusty, front_strong"),
         "{msg}"
     );
 }
