@@ -30,15 +30,22 @@ PROTOCOL_SEMVER = "2.0.0"
 METRICS_VERSION = 2
 #: ``tetherfly_core::MODEL_VERSION`` (env-core/src/lib.rs) until the core exports it as
 #: ``_core.MODEL_VERSION``; a test compares the two (tests/test_benchmark_protocol.py).
-_MODEL_VERSION_UNTIL_EXPORTED = 1
+_MODEL_VERSION_UNTIL_EXPORTED = 2
 
 #: The tasks a suite runs on, by the name ``evaluate`` and the CLI take.
 TASKS = {"figure-eight": FIGURE_EIGHT_ID, "takeoff": TAKEOFF_FIGURE_EIGHT_ID}
 #: Episodes per scenario: the paper's 14 flights per condition (Sec. IV).
 EPISODES_PER_SCENARIO = 14
-#: How the ``hard`` suite goes beyond the paper's winds: factors on the ``paper`` suite's wind.
+#: The ``hard`` suite's scenarios and the core's stronger presets they fly in (mean winds beyond
+#: the paper's: ``WindParams::front_strong`` etc., docs/model.md "Wind").
+HARD_PRESETS = {
+    "front-strong": "front_strong",
+    "side-strong": "side_strong",
+    "gusty-strong": "gusty_strong",
+}
+#: How the ``hard`` suite's turbulence and gusts go beyond the paper's: factors on the stronger
+#: presets' own.
 HARD_WIND_FACTORS = {
-    "mean_speed_m_s": 4.0 / 3.0,
     "turbulence_intensity": 2.0,
     "gust_amplitude_m_s": 1.5,
     "gust_rate_per_min": 2.0,
@@ -81,11 +88,11 @@ def mirrored(wind: dict[str, Any], course_rad: float) -> dict[str, Any]:
     return out
 
 
-def stronger(wind: dict[str, Any]) -> dict[str, Any]:
-    """``wind`` scaled by :data:`HARD_WIND_FACTORS`: the ``hard`` suite's wind."""
+def hard_wind(scenario: str) -> dict[str, Any]:
+    """The ``hard`` suite's wind of ``scenario``: the core's stronger preset
+    (:data:`HARD_PRESETS`) with its turbulence and gusts scaled by :data:`HARD_WIND_FACTORS`."""
     f = HARD_WIND_FACTORS
-    out = copy.deepcopy(wind)
-    out["mean_speed_m_s"] = wind["mean_speed_m_s"] * f["mean_speed_m_s"]
+    out = preset_wind(HARD_PRESETS[scenario])
     out["turbulence"]["intensity_factor"] *= f["turbulence_intensity"]
     gusts = out["gusts"]
     gusts["amplitude_min_m_s"] *= f["gust_amplitude_m_s"]
@@ -120,7 +127,7 @@ def _group(seeds: list[int], wind: dict[str, Any], **options: Any) -> dict[str, 
 def _build_suites() -> dict[str, list[dict[str, Any]]]:
     course = _takeoff_course_rad()
     half = EPISODES_PER_SCENARIO // 2
-    side, hard_side = paper_wind("side"), stronger(paper_wind("side"))
+    side, hard_side = paper_wind("side"), hard_wind("side-strong")
     return {
         # The paper's test conditions (Sec. IV), 14 episodes each like its 14 flights, with the
         # prototype's sensors (noise and per-run biases) and gusts aloft in every test.
@@ -136,20 +143,21 @@ def _build_suites() -> dict[str, list[dict[str, Any]]]:
             },
             {"name": "gusty", "groups": [_group(_seeds(4000), paper_wind("gusty"))]},
         ],
-        # Beyond them: the paper's winds made stronger (HARD_WIND_FACTORS), the prototype's
-        # sensors, the 2 mm line and the aircraft varied within documented ranges.
+        # Beyond them: stronger mean winds (HARD_PRESETS), turbulence and gusts
+        # (HARD_WIND_FACTORS), the prototype's sensors, the 2 mm line and the aircraft varied
+        # within documented ranges.
         "hard": [
             {
                 "name": "front-strong",
                 "groups": [
                     _group(
                         _seeds(5000, half),
-                        stronger(paper_wind("front")),
+                        hard_wind("front-strong"),
                         params=_aircraft(1.32, 0.06, 0.24),
                     ),
                     _group(
                         _seeds(5000 + half, half),
-                        stronger(paper_wind("front")),
+                        hard_wind("front-strong"),
                         params=_aircraft(1.08, 0.045, 0.165),
                     ),
                 ],
@@ -170,7 +178,7 @@ def _build_suites() -> dict[str, list[dict[str, Any]]]:
                 "groups": [
                     _group(
                         _seeds(7000),
-                        stronger(paper_wind("gusty")),
+                        hard_wind("gusty-strong"),
                         params=_aircraft(1.08, 0.055, 0.2),
                     )
                 ],
