@@ -1,70 +1,67 @@
-//! Single-thread real-time factor (simulated seconds per wall second) of the default plant
-//! (6-DOF, tether, ground station, Dryden turbulence) in powered flight with fixed trim inputs,
-//! of the simplified plant, and of the 6-DOF plant with each rung of the tether's fidelity
-//! ladder (`rtf_elastic`, `rtf_catenary`, `rtf_lumped<N>` for N segments over the full line).
+//! Single-thread real-time factor (simulated seconds per wall second) of the plant in a real
+//! flight: the paper's controller flies the mission in the front preset (Dryden turbulence and
+//! gusts) through the launch, the climb and the transition (untimed), then 60 s of the
+//! figure-of-eight are recorded and the plant alone replays their inputs, timed
+//! (`common/plant_cost.rs`): the default model (`rtf_6dof`), the simplified plant, and the 6-DOF
+//! plant with each rung of the tether's fidelity ladder (`rtf_elastic`, `rtf_catenary`,
+//! `rtf_lumped<N>` for N segments over the full line). Each figure is followed by a `#` line
+//! with the flights' altitude range, so that a figure of a wreck cannot pass for flight.
 //!
-//! The fixed trim does not hold the glider up against the line: it descends and touches the
-//! ground after about 15 s, and the wreck's steps cost almost nothing, so each figure is
-//! followed by a `#` line with the ground-contact times: the figures are comparable with each
-//! other, not with the cost of a flight (docs/performance.md).
+//! On a shared machine the wall time includes the time the thread waited for a core; a `#`
+//! line gives the real-time factor per second on the CPU as well (Linux).
 //!
 //! `cargo run --release -p tetherfly-core --example throughput`
 
-use std::time::Instant;
-use tetherfly_core::measurements::ControlInputs;
-use tetherfly_core::sim::{PlantKind, SimParams, Simulation};
-use tetherfly_core::tether::TetherModel;
-use tetherfly_core::trim::trim_straight_flight;
-use tetherfly_core::wind::WindParams;
+#[path = "common/plant_cost.rs"]
+mod plant_cost;
 
-/// Simulated seconds per repetition.
+use tetherfly_core::mission::MissionParams;
+use tetherfly_core::sim::{PlantKind, SimParams};
+use tetherfly_core::tether::TetherModel;
+
+/// Untimed: the launch, the climb, the transition and the first turns.
+const SKIP_S: f64 = 30.0;
+/// Timed simulated seconds per repetition.
 const SIM_SECONDS: f64 = 60.0;
 const REPETITIONS: usize = 7;
 /// Lumped-line resolutions timed besides the default.
 const LUMPED_SEGMENTS: [u32; 3] = [8, 16, 32];
 
-/// The median real-time factor and the ground-contact times of the runs (s).
-fn rtf(mut params: SimParams) -> Result<(f64, Vec<f64>), Box<dyn std::error::Error>> {
-    // Front wind with its Dryden turbulence, so the turbulence filters run.
-    params.wind = WindParams::front(params.takeoff_course_rad);
-    let trim = trim_straight_flight(&params.aircraft, 13.0, 0.0).ok_or("no trim at 13 m/s")?;
-    let inputs = ControlInputs {
-        aileron_rad: 0.0,
-        elevator_rad: trim.elevator_rad,
-        thrust_n: trim.thrust_command_n.ok_or("no powered trim at 13 m/s")?,
+/// Prints `rtf_<name>: <median>` over the repetitions (seed = repetition) and the flights.
+fn report(name: &str, sim: SimParams) -> Result<(), Box<dyn std::error::Error>> {
+    let mut params = MissionParams::preset("front")?;
+    params.sim = SimParams {
+        wind: params.sim.wind,
+        ..sim
     };
-    let steps = (SIM_SECONDS / params.dt_s).round() as usize;
     let mut rates = Vec::with_capacity(REPETITIONS);
-    let mut crashes = Vec::new();
+    let mut cpu_rates = Vec::with_capacity(REPETITIONS);
+    let (mut lowest, mut highest) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut airborne, mut exact) = (0, 0);
     for rep in 0..REPETITIONS {
-        let mut sim = Simulation::new(&params, rep as u64)?;
-        sim.start_in_flight(&trim)?;
-        sim.set_inputs(inputs);
-        let start = Instant::now();
-        for _ in 0..steps {
-            sim.step()?;
-        }
-        let wall = start.elapsed().as_secs_f64();
-        std::hint::black_box(sim.true_measurements());
-        rates.push(SIM_SECONDS / wall);
-        crashes.extend(sim.events().crash_s);
+        let flight = plant_cost::record_flight(&params, rep as u64, SKIP_S, SIM_SECONDS)?;
+        let run = plant_cost::time_plant(&flight)?;
+        rates.push(run.real_time_factor);
+        cpu_rates.extend(run.cpu_real_time_factor);
+        lowest = lowest.min(flight.altitude_range_m[0]);
+        highest = highest.max(flight.altitude_range_m[1]);
+        airborne += usize::from(flight.airborne());
+        exact += usize::from(run.replayed_exactly);
     }
     rates.sort_by(f64::total_cmp);
-    crashes.sort_by(f64::total_cmp);
-    Ok((rates[REPETITIONS / 2], crashes))
-}
-
-/// Prints `rtf_<name>: <median>` and the ground contacts as a comment.
-fn report(name: &str, params: SimParams) -> Result<(), Box<dyn std::error::Error>> {
-    let (rate, crashes) = rtf(params)?;
-    println!("rtf_{name}: {rate:.0}");
-    match (crashes.first(), crashes.last()) {
-        (Some(first), Some(last)) => println!(
-            "# {name}: ground contact at {first:.1}-{last:.1} s in {} of {REPETITIONS} runs",
-            crashes.len()
-        ),
-        _ => println!("# {name}: airborne for the {SIM_SECONDS} s"),
+    cpu_rates.sort_by(f64::total_cmp);
+    println!("rtf_{name}: {:.0}", rates[REPETITIONS / 2]);
+    if let Some(cpu) = cpu_rates.get(cpu_rates.len() / 2) {
+        println!(
+            "# {name}: {cpu:.0} per second on the CPU (median; the wall figure counts waits for a core)"
+        );
     }
+    println!(
+        "# {name}: runs {:.0}-{:.0}; airborne in {airborne} of {REPETITIONS} flights, altitude \
+         {lowest:.1}-{highest:.1} m; replay bitwise the flight in {exact} of {REPETITIONS}",
+        rates[0],
+        rates[REPETITIONS - 1]
+    );
     Ok(())
 }
 
@@ -76,7 +73,10 @@ fn with_plant(plant: PlantKind) -> SimParams {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    println!("# median of {REPETITIONS} runs of {SIM_SECONDS} s simulated, dt = 1 ms, one thread");
+    println!(
+        "# median of {REPETITIONS} flights of {SIM_SECONDS} s in the figure-of-eight (after \
+         {SKIP_S} s of mission), front wind, dt = 1 ms, one thread, plant only"
+    );
     report("6dof", with_plant(PlantKind::SixDof))?;
     report("simplified", with_plant(PlantKind::Simplified))?;
     for model in [TetherModel::Elastic, TetherModel::Catenary] {

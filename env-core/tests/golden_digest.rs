@@ -32,8 +32,8 @@ const HISTORY: &[(u32, u64)] = &[
     // 2: issue 13, the paper's conditions: the wind presets at 3.5 m/s at 50 m with gusts
     // (and the tasks' random wind), the motor's thrust curve (14 N static, the command
     // saturating on the motor), the ground-station law's thresholds, rates and reel-in speed,
-    // the 0.1 kg carriage.
-    (2, 0x1d4b_c2e8_236f_4ac3),
+    // the 0.1 kg carriage; the log law evaluated with one logarithm.
+    (2, 0xe905_4d98_be3a_6850),
 ];
 
 /// FNV-1a, 64 bit: tiny, stable and good enough to detect any change of the inputs.

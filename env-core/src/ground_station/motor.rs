@@ -90,6 +90,10 @@ impl MotorParams {
 pub(crate) struct MotorThermal {
     mean_square_torque_n2_m2: f64,
     folded_back: bool,
+    /// The filter's gain 1 - exp(-dt / tau_th) for the step `gain_dt_s` (the steps are
+    /// equal in use: the exponential is taken once).
+    gain_dt_s: f64,
+    gain: f64,
 }
 
 impl MotorThermal {
@@ -113,9 +117,12 @@ impl MotorThermal {
     /// Advances the I²t filter by `dt_s` with the torque applied over the step. The exact
     /// discretisation of the first-order filter keeps it stable for any step.
     pub(crate) fn update(&mut self, p: &MotorParams, torque_n_m: f64, dt_s: f64) {
-        let alpha = 1.0 - (-dt_s / p.thermal_time_constant_s).exp();
+        if dt_s != self.gain_dt_s {
+            self.gain_dt_s = dt_s;
+            self.gain = 1.0 - (-dt_s / p.thermal_time_constant_s).exp();
+        }
         self.mean_square_torque_n2_m2 +=
-            alpha * (torque_n_m * torque_n_m - self.mean_square_torque_n2_m2);
+            self.gain * (torque_n_m * torque_n_m - self.mean_square_torque_n2_m2);
         let rms = self.rms_torque_n_m();
         if rms > p.continuous_torque_n_m {
             self.folded_back = true;

@@ -44,6 +44,11 @@ pub struct Wind {
     turb_ned_m_s: Vec3,
     turbulence_updates: u64,
     gusts: GustSchedule,
+    /// The log law's constants, so that an evaluation takes one logarithm, ln(h / z0): the
+    /// mean speed per unit of it, U_ref / ln(h_ref / z0) (m/s), and the gusts' factor per
+    /// unit, 1 / ln(h_g / z0).
+    mean_speed_per_log_m_s: f64,
+    gust_factor_per_log: f64,
 }
 
 impl Wind {
@@ -90,6 +95,9 @@ impl Wind {
             turb_ned_m_s: Vec3::zeros(),
             turbulence_updates: 0,
             gusts,
+            mean_speed_per_log_m_s: params.mean_speed_m_s
+                / params.log_height(params.reference_height_m),
+            gust_factor_per_log: 1.0 / params.log_height(params.gusts.reference_height_m),
         })
     }
 
@@ -150,16 +158,22 @@ impl Wind {
     // inlining it when the physics step was reorganised (docs/performance.md).
     #[inline(always)]
     pub fn velocity_ned_m_s(&self, t_s: f64, altitude_m: f64) -> Vec3 {
-        self.mean_velocity_ned_m_s(altitude_m)
+        let log_height = self.params.log_height(altitude_m);
+        self.mean_from_log(log_height)
             + self.turb_ned_m_s
-            + self.gust_ned_m_s(t_s, altitude_m)
+            + self.gusts_from_log(t_s, altitude_m, log_height)
     }
 
     /// Mean wind velocity in NED at the altitude (m), m/s: log law, horizontal, blowing away from
     /// `direction_from_rad`.
     #[inline]
     pub fn mean_velocity_ned_m_s(&self, altitude_m: f64) -> Vec3 {
-        let speed = self.params.mean_speed_at_m_s(altitude_m);
+        self.mean_from_log(self.params.log_height(altitude_m))
+    }
+
+    #[inline]
+    fn mean_from_log(&self, log_height: f64) -> Vec3 {
+        let speed = self.mean_speed_per_log_m_s * log_height;
         if speed == 0.0 {
             return Vec3::zeros();
         }
@@ -169,11 +183,16 @@ impl Wind {
     /// Sum of the active gusts in NED at time `t_s` and altitude (m), m/s: zero below the gusts'
     /// minimum altitude; each scaled by the log-law factor relative to the gust reference height.
     pub fn gust_ned_m_s(&self, t_s: f64, altitude_m: f64) -> Vec3 {
+        self.gusts_from_log(t_s, altitude_m, self.params.log_height(altitude_m))
+    }
+
+    #[inline]
+    fn gusts_from_log(&self, t_s: f64, altitude_m: f64, log_height: f64) -> Vec3 {
         let g = &self.params.gusts;
         if self.gusts.active().is_empty() || altitude_m.is_nan() || altitude_m < g.min_altitude_m {
             return Vec3::zeros();
         }
-        let scale = self.params.log_factor(altitude_m, g.reference_height_m);
+        let scale = log_height * self.gust_factor_per_log;
         let (n, e) = self.gusts.sum_ne_m_s(t_s);
         Vec3::new(scale * n, scale * e, 0.0)
     }

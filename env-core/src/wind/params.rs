@@ -351,15 +351,21 @@ impl WindParams {
         Ok(())
     }
 
-    /// Log-law factor ln(h/z0)/ln(h_ref/z0); zero at or below z0 (and for NaN heights),
-    /// where the law has no meaning and the air is taken as still.
-    pub(crate) fn log_factor(&self, altitude_m: f64, reference_height_m: f64) -> f64 {
+    /// ln(h / z0) of the log law; zero at or below z0 (and for NaN heights), where the law
+    /// has no meaning and the air is taken as still.
+    #[inline]
+    pub(crate) fn log_height(&self, altitude_m: f64) -> f64 {
         let z0 = self.roughness_length_m;
         if altitude_m > z0 {
-            (altitude_m / z0).ln() / (reference_height_m / z0).ln()
+            (altitude_m / z0).ln()
         } else {
             0.0
         }
+    }
+
+    /// Log-law factor ln(h/z0)/ln(h_ref/z0) (zero at or below z0).
+    fn log_factor(&self, altitude_m: f64, reference_height_m: f64) -> f64 {
+        self.log_height(altitude_m) / (reference_height_m / self.roughness_length_m).ln()
     }
 
     /// Mean wind speed at the given altitude (m/s), log law U(h) = U_ref ln(h/z0)/ln(h_ref/z0).
