@@ -1,7 +1,8 @@
 """Issue 11, item 3 (Python part): a failed autoreset neither loses the step's results nor
-wedges the batch. In an 8 m/s tail wind the FigureEight take-off fails for about a third of
-the seeds (after the core's own 5 attempts; seeds 31-35 take off); the vector envs redraw such
-a sub-env with the next seed of its stream and report it in that step's infos."""
+wedges the batch. In a 4.5 m/s tail wind (at 6 m) the FigureEight take-off fails for some of
+the seeds (after the core's own 5 attempts; seeds 31-35 take off; the lift-off airspeed is then
+near the stall speed); the vector envs redraw such a sub-env with the next seed of its stream
+and report it in that step's infos."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ import tetherfly
 from tetherfly import _batch
 
 TAIL_WIND = {
-    "wind": {"mean_speed_m_s": 8.0, "direction_from_rad": 3.14},
+    "wind": {"mean_speed_m_s": 4.5, "direction_from_rad": 3.14},
     "episode_duration_s": 1.0,  # an autoreset every 10 steps
 }
 N = 5

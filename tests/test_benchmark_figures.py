@@ -72,7 +72,7 @@ def test_the_flights_figure_shows_every_episode_and_what_it_needs(comparison):
     )
     arrows = [a for a in ax_xy.texts if getattr(a, "arrow_patch", None) is not None]
     assert len(arrows) == 2  # one per mean wind: from the right and from the left
-    assert "3.5 m/s at 6 m" in ax_xy.get_title()
+    assert "3.5 m/s at 50 m" in ax_xy.get_title()
     for ax in (ax_xy, ax_z):
         assert _units_ok(ax.get_xlabel()) and _units_ok(ax.get_ylabel())
 
