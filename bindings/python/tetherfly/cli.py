@@ -364,7 +364,7 @@ def summary_lines(traj: Any, m: dict[str, Any], wall_s: float) -> list[str]:
         ),
         ("line tension impulses (true)", "not measured", line),
         (
-            "line tension p99 / pull peak p90",
+            "tension p99 / pull peak p90",
             "not measured",
             f"{_fmt(m.get('tension_settled_p99_n'), 'N')} / "
             f"{_fmt(m.get('pull_tension_peak_p90_n'), 'N')}",
