@@ -20,14 +20,9 @@ N_EPISODES = 2
 # Presets in which the reference controller does not finish its episodes, for a physical reason
 # the core reports in info["termination"]: {(wind, plant): reason}. Strict xfails: a fix in the
 # core makes them XPASS, which fails the run until the entry is removed here.
-KNOWN_FAILURES: dict[tuple[str, str], str] = {
-    ("front", "simplified"): (
-        "core termination 'envelope' (airspeed below 5 m/s): the paper's control-design model "
-        "has no lift, so a tether pull acts on its airspeed alone (eq. 8 with the pull as its "
-        "disturbance); in the 6.3 m/s front wind a snap at the tensioner's end stop takes it to "
-        "4 m/s after about 40 s (episodes of 386 and 426 steps of 1200, seed 2024)"
-    ),
-}
+# (Model version 1's 6.3 m/s front wind at 50 m took the simplified plant out of the envelope;
+# with the paper's 3.5 m/s aloft every preset flies to the time limit.)
+KNOWN_FAILURES: dict[tuple[str, str], str] = {}
 
 PRESET_CASES = [
     pytest.param(

@@ -205,9 +205,11 @@ def metrics(trajectory: Trajectory) -> dict[str, Any]:
     definitions and windows: docs/bindings-api.md, "Flight metrics").
 
     Lift-off time and slide travel, tether tension and line over the flight, and on the settled
-    pattern: altitude error (mean, RMS, largest drop), roll in the turns, aileron use, airspeed
-    error away from tether pulls, tether force impulses, cycles and their frequency, propulsive
-    work per cycle, and the pattern's shape (self-crossings per cycle: 1 for an eight). Fields
-    are None where the flight did not get far enough.
+    pattern: altitude error (mean, RMS, largest drop), the settled turns' bank plateau, pitch
+    errors, aileron use, airspeed error away from tether pulls, tether force impulses and what
+    each pull does (end stop, line tension, airspeed dip), winch swings, cycles and their
+    frequency, propulsive work per cycle, and the pattern's shape (self-crossings per cycle: 1
+    for an eight); the climb's rate and the longest stall. Fields are None where the flight did
+    not get far enough.
     """
     return dict(trajectory.flight_metrics)
