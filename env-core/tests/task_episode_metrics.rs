@@ -54,7 +54,11 @@ fn the_tasks_metrics_of_the_reference_flight_are_the_missions() {
         m.altitude_rms_error_m,
         0.05
     ));
-    assert!(close(task.turn_roll_mean_deg, m.turn_roll_mean_deg, 0.5));
+    assert!(close(
+        task.turn_bank_plateau_deg,
+        m.turn_bank_plateau_deg,
+        0.5
+    ));
     assert!(close(task.aileron_p99_deg, m.aileron_p99_deg, 0.5));
     assert!(close(task.cycles_per_min, m.cycles_per_min, 0.05));
     assert!(close(task.turn_point_spread_m, m.turn_point_spread_m, 0.2));
@@ -69,7 +73,9 @@ fn the_tasks_metrics_of_the_reference_flight_are_the_missions() {
         "{}",
         task.duration_s
     );
-    assert!(task.tension_peak_n <= m.tension_peak_n);
+    // The task's window is a part of the mission's: its largest tension is at most the
+    // mission's (equal, to the observation's float32, when the peak falls in the pattern).
+    assert!(task.tension_peak_n <= m.tension_peak_n * (1.0 + 1e-6));
 }
 
 fn recording_batch(p: &TaskParams, n: usize, opts: BatchOptions) -> (BatchEnv, BatchBuffers) {
