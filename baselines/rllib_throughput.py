@@ -29,7 +29,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-ENV_ID = "tetherfly/FigureEight-v0"
+ENV_ID = "tetherfly/FigureEight-v1"
 
 
 def build_parser() -> argparse.ArgumentParser:

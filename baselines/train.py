@@ -1,7 +1,7 @@
 """Train a Stable-Baselines3 agent on a tetherfly task with rl-baselines3-zoo, and export it
 for ``tetherfly evaluate``.
 
-    python baselines/train.py --algo ppo --env tetherfly/FigureEight-v0 \
+    python baselines/train.py --algo ppo --env tetherfly/FigureEight-v1 \
         --timesteps 300000 --seed 0 --out runs/ppo-f8-0
 
 The training is rl-zoo's (``pip install ".[zoo]"``): this script runs
@@ -61,7 +61,7 @@ def load_hyperparams(algo: str, env_id: str) -> dict[str, Any]:
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--algo", choices=ALGOS, required=True)
-    p.add_argument("--env", required=True, help="env id, e.g. tetherfly/FigureEight-v0")
+    p.add_argument("--env", required=True, help="env id, e.g. tetherfly/FigureEight-v1")
     p.add_argument("--timesteps", type=int, default=None, help="default: the YAML's n_timesteps")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, required=True, help="output directory")

@@ -1,6 +1,6 @@
 """Train Ray RLlib PPO (new API stack) on a tetherfly task, on a local Ray instance or a cluster.
 
-    python baselines/train_rllib.py --env tetherfly/FigureEight-v0 \
+    python baselines/train_rllib.py --env tetherfly/FigureEight-v1 \
         --num-env-runners 2 --envs-per-runner 8 --iterations 50 --out runs/rllib-f8-0
 
 Each env runner steps one native batch of ``--envs-per-runner`` sub-envs on a Rust thread pool
@@ -73,7 +73,7 @@ def _json_object(text: str) -> dict[str, Any]:
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--env", default="tetherfly/FigureEight-v0", help="env id")
+    p.add_argument("--env", default="tetherfly/FigureEight-v1", help="env id")
     p.add_argument("--num-env-runners", type=positive_int, default=2, help="K env runners")
     p.add_argument(
         "--envs-per-runner", type=positive_int, default=8, help="M sub-envs in each runner"
@@ -91,7 +91,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=Path,
         default=None,
         help="output directory (default: runs/rllib-<env name>-seed<seed>, e.g. "
-        "runs/rllib-FigureEight-v0-seed0)",
+        "runs/rllib-FigureEight-v1-seed0)",
     )
     p.add_argument(
         "--address",

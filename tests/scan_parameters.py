@@ -24,7 +24,7 @@ import numpy as np
 import tetherfly
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from tests.test_properties import ENV_ID, NUMERIC_LEAVES, _nested  # noqa: E402
+from tests.test_properties import ENV_ID, NUMERIC_LEAVES, _nested
 
 DEFAULT_FACTORS = "0,0.05,0.1,0.2,0.3,0.5,0.7,0.85,1.2,1.5,2,3,4,5,7,10"
 

@@ -105,7 +105,7 @@ def test_train_ppo_then_evaluate_pipeline(tmp_path):
             "--algo",
             "ppo",
             "--env",
-            "tetherfly/FigureEight-v0",
+            "tetherfly/FigureEight-v1",
             "--timesteps",
             "4096",
             "--seed",

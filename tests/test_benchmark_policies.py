@@ -78,8 +78,8 @@ def test_statistics_are_found_in_the_training_tools_layouts(tmp_path, by_path, l
     if layout == "checkpoint":
         model = _copy(tmp_path / "ppo_5000_steps.zip", tmp_path / "ppo_vecnormalize_5000_steps.pkl")
     elif layout == "rl-zoo":
-        run = tmp_path / "logs" / "ppo" / "tetherfly-FigureEight-v0_1"
-        model = _copy(run / "best_model.zip", run / "tetherfly-FigureEight-v0" / "vecnormalize.pkl")
+        run = tmp_path / "logs" / "ppo" / "tetherfly-FigureEight-v1_1"
+        model = _copy(run / "best_model.zip", run / "tetherfly-FigureEight-v1" / "vecnormalize.pkl")
     else:
         model = _copy(tmp_path / "best_model.zip", tmp_path / "final_model_vecnormalize.pkl")
     assert bm.find_vecnormalize(model)[1].startswith(rule)
@@ -93,7 +93,7 @@ def test_a_normalised_model_as_object_and_as_file_agree(by_path):
 
     from tetherfly.sb3 import make_vec_env
 
-    venv = VecNormalize.load(str(STATS), make_vec_env("tetherfly/FigureEight-v0", 1, seed=0))
+    venv = VecNormalize.load(str(STATS), make_vec_env("tetherfly/FigureEight-v1", 1, seed=0))
     model = sb3.PPO.load(str(MODEL), env=venv, device="cpu")
     res = bm.evaluate(model, suite=SHORT, reps=100)
     assert any("get_vec_normalize_env" in n for n in res["runs"][0]["notes"])

@@ -71,7 +71,7 @@ def test_train_py_refuses_a_seed_whose_envs_reach_the_held_out_range(tmp_path):
     pytest.importorskip("stable_baselines3")
     pytest.importorskip("yaml")
     train = _load("train")
-    argv = ["--algo", "ppo", "--env", "tetherfly/FigureEight-v0", "--timesteps", "64"]
+    argv = ["--algo", "ppo", "--env", "tetherfly/FigureEight-v1", "--timesteps", "64"]
     args = train.build_parser().parse_args(
         [*argv, "--seed", str(2**63 - 5), "--out", str(tmp_path), "--no-progress"]
     )

@@ -12,7 +12,7 @@ import pytest
 
 from tetherfly import _core
 
-FIGURE_EIGHT = "tetherfly/FigureEight-v0"
+FIGURE_EIGHT = "tetherfly/FigureEight-v1"
 SUMMARY_KEYS = {
     "env_index",
     "reset_seed",

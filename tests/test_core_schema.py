@@ -13,8 +13,8 @@ import pytest
 import tetherfly
 from tetherfly import _core
 
-FIGURE_EIGHT = "tetherfly/FigureEight-v0"
-TAKEOFF = "tetherfly/TakeoffFigureEight-v0"
+FIGURE_EIGHT = "tetherfly/FigureEight-v1"
+TAKEOFF = "tetherfly/TakeoffFigureEight-v1"
 STUB = Path(_core.__file__).with_name("_core.pyi")
 
 

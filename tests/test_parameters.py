@@ -80,7 +80,10 @@ def test_the_missions_own_wind_plant_sensors_and_duration_point_to_the_tasks_opt
     ("params", "path"),
     [
         ({"sim": {"dt_s": "1.0"}}, "options.params.sim.dt_s"),
-        ({"sim": {"tether": {"lumped_segments": 1.5}}}, "options.params.sim.tether.lumped_segments"),
+        (
+            {"sim": {"tether": {"lumped_segments": 1.5}}},
+            "options.params.sim.tether.lumped_segments",
+        ),
         ({"controller": {"high": {"turn_rule": 3}}}, "options.params.controller.high.turn_rule"),
         ({"sim": {"aircraft": {"aero": {"cl0": None}}}}, "options.params.sim.aircraft.aero.cl0"),
     ],
@@ -110,7 +113,12 @@ def test_a_failed_take_off_names_the_mission_fields_that_differ_from_the_papers(
         wind={"mean_speed_m_s": 9.0, "direction_from_rad": 3.14},
         params={"sim": {"aircraft": {"aero": {"cm0": 0.05}}}},
     )
-    with pytest.raises(tetherfly.SimulationError, match=r"mission\.sim\.aircraft\.aero\.cm0 = 0\.05"):
+    def reset_every_seed() -> None:
         for seed in range(20):
             env.reset(seed=seed)
+
+    with pytest.raises(
+        tetherfly.SimulationError, match=r"mission\.sim\.aircraft\.aero\.cm0 = 0\.05"
+    ):
+        reset_every_seed()
     env.close()

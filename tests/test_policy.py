@@ -116,7 +116,7 @@ def test_reference_policy_flies_to_the_time_limit_and_random_does_not(
         RandomPolicy(random_vec.action_space, 0), random_vec, N_EPISODES
     )
     REPORT.append(
-        f"FigureEight-v0 wind={wind:<6} plant={plant:<10} reference mean return "
+        f"FigureEight-v1 wind={wind:<6} plant={plant:<10} reference mean return "
         f"{np.mean(ref_returns):9.2f} (lengths {ref_lengths}); random {np.mean(rnd_returns):9.2f} "
         f"(lengths {rnd_lengths})"
     )

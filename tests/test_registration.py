@@ -43,3 +43,13 @@ def test_package_ships_its_type_markers() -> None:
 
     assert files("tetherfly").joinpath("py.typed").is_file()
     assert files("tetherfly").joinpath("_core.pyi").is_file()
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_the_v0_ids_point_at_v1(env_id: str) -> None:
+    """Issue 15 item 2: the tasks changed (model version 2's physics, the twist), so the ids are
+    -v1; the old -v0 ids raise Gymnasium's own DeprecatedEnv naming the new id."""
+    assert env_id.endswith("-v1")
+    old = env_id.removesuffix("-v1") + "-v0"
+    with pytest.raises(gym.error.DeprecatedEnv, match=env_id):
+        gym.make(old)

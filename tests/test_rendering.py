@@ -173,7 +173,7 @@ def test_sb3_human_mode_warns_once_without_a_display(monkeypatch) -> None:
 SCRIPTS = {
     "gymnasium vector env": """
         import gymnasium as gym, numpy as np, tetherfly
-        envs = gym.make_vec("tetherfly/FigureEight-v0", num_envs=2, num_threads=1,
+        envs = gym.make_vec("tetherfly/FigureEight-v1", num_envs=2, num_threads=1,
                             vectorization_mode="vector_entry_point", render_mode="rgb_array",
                             plant="simplified")
         envs.reset(seed=0)
@@ -184,7 +184,7 @@ SCRIPTS = {
     "SB3 VecEnv": """
         import numpy as np
         from tetherfly.sb3 import make_vec_env
-        venv = make_vec_env("tetherfly/FigureEight-v0", 2, seed=0, num_threads=1,
+        venv = make_vec_env("tetherfly/FigureEight-v1", 2, seed=0, num_threads=1,
                             render_mode="rgb_array", plant="simplified")
         venv.reset()
         venv.render()
@@ -192,7 +192,7 @@ SCRIPTS = {
     """,
     "single env": """
         import gymnasium as gym, tetherfly
-        env = gym.make("tetherfly/FigureEight-v0", render_mode="rgb_array", plant="simplified")
+        env = gym.make("tetherfly/FigureEight-v1", render_mode="rgb_array", plant="simplified")
         env.reset(seed=0)
         env.render()
         env.unwrapped.cycle = env

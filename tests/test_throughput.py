@@ -38,6 +38,6 @@ def test_memory_profile_counts_steps_and_episodes_and_reads_the_rss() -> None:
 def test_the_env_share_run_uses_the_projects_ppo_settings() -> None:
     yaml = pytest.importorskip("yaml")
     zoo = yaml.safe_load((ROOT / "baselines/hyperparams/ppo.yml").read_text())
-    trained = zoo["tetherfly/FigureEight-v0"]
+    trained = zoo["tetherfly/FigureEight-v1"]
     for key, value in throughput.PPO_SETTINGS["baselines-ppo.yml"].items():
         assert trained[key] == value, key

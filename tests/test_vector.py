@@ -232,7 +232,7 @@ def test_ppo_trains_on_the_sb3_vec_env() -> None:
 
     from tetherfly.sb3 import make_vec_env
 
-    venv = make_vec_env("tetherfly/FigureEight-v0", 8, seed=0, plant="simplified")
+    venv = make_vec_env("tetherfly/FigureEight-v1", 8, seed=0, plant="simplified")
     model = PPO("MlpPolicy", venv, n_steps=256, batch_size=256, n_epochs=2, seed=0, device="cpu")
     model.learn(total_timesteps=4096)
     assert model.num_timesteps >= 4096
@@ -247,7 +247,7 @@ def test_sac_trains_on_the_sb3_vec_env() -> None:
 
     from tetherfly.sb3 import make_vec_env
 
-    venv = make_vec_env("tetherfly/FigureEight-v0", 4, seed=0, plant="simplified")
+    venv = make_vec_env("tetherfly/FigureEight-v1", 4, seed=0, plant="simplified")
     model = SAC("MlpPolicy", venv, learning_starts=200, batch_size=64, seed=0, device="cpu")
     model.learn(total_timesteps=1200)
     assert model.num_timesteps >= 1200

@@ -110,9 +110,9 @@ def test_rl_zoo_trains_and_enjoys_on_the_native_batch(tmp_path: Path) -> None:
         cwd=tmp_path,
     )
     assert "Eval num_timesteps=4096" in out
-    run = tmp_path / "logs" / "ppo" / "tetherfly-FigureEight-v0_1"
-    assert (run / "tetherfly-FigureEight-v0.zip").is_file()
-    assert (run / "tetherfly-FigureEight-v0" / "vecnormalize.pkl").is_file()
+    run = tmp_path / "logs" / "ppo" / "tetherfly-FigureEight-v1_1"
+    assert (run / "tetherfly-FigureEight-v1.zip").is_file()
+    assert (run / "tetherfly-FigureEight-v1" / "vecnormalize.pkl").is_file()
     assert (run / "best_model.zip").is_file() and (run / "evaluations.npz").is_file()
     monitors = sorted(p.name for p in run.glob("*.monitor.csv"))
     assert monitors == ["0.monitor.csv"]  # VecMonitor of the batch, not 16 Monitors

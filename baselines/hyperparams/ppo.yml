@@ -1,14 +1,14 @@
 # Stable-Baselines3 PPO on tetherfly, in rl-baselines3-zoo's format (keys: the zoo's own n_envs,
 # n_timesteps, policy, env_kwargs, normalize, vec_env_wrapper; the rest are PPO's arguments):
 #
-#   python -m rl_zoo3.train --algo ppo --env tetherfly/FigureEight-v0 --gym-packages tetherfly \
+#   python -m rl_zoo3.train --algo ppo --env tetherfly/FigureEight-v1 --gym-packages tetherfly \
 #       --conf-file baselines/hyperparams/ppo.yml
 #
 # (or baselines/train.py, which runs that and exports the model for `tetherfly evaluate`).
 # Evaluation and checkpoint frequencies are the zoo's command-line flags (--eval-freq,
 # --save-freq). vec_env_wrapper: the zoo's DummyVecEnv of gym.make envs becomes the native
 # batch (tetherfly.zoo.native_vec_env). The env ids appear only as the two keys below.
-tetherfly/FigureEight-v0:
+tetherfly/FigureEight-v1:
   n_envs: 16
   n_timesteps: !!float 3e5
   policy: MlpPolicy
@@ -29,7 +29,7 @@ tetherfly/FigureEight-v0:
   ent_coef: 0.0
   use_sde: false
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-1.0, activation_fn=nn.Tanh)"
-tetherfly/TakeoffFigureEight-v0:
+tetherfly/TakeoffFigureEight-v1:
   n_envs: 16
   n_timesteps: !!float 1e6
   policy: MlpPolicy

@@ -3,7 +3,7 @@
 # model_config goes to ray.rllib's DefaultModelConfig, training to PPOConfig.training(...).
 # The values mirror ppo.yml (SB3) where the two libraries have the same knob; RLlib has no
 # observation normalisation here (tetherfly.rllib.load_policy feeds raw observations).
-tetherfly/FigureEight-v0:
+tetherfly/FigureEight-v1:
   env_config:
     action_mode: guidance
     wind: random
@@ -21,7 +21,7 @@ tetherfly/FigureEight-v0:
     entropy_coeff: 0.0
     use_kl_loss: false     # SB3's PPO has none
     vf_clip_param: 1000.0  # returns are O(10-100) (the reference: ~43 per episode); 10 would clip
-tetherfly/TakeoffFigureEight-v0:
+tetherfly/TakeoffFigureEight-v1:
   env_config:
     action_mode: guidance
     wind: random

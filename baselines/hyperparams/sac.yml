@@ -1,7 +1,7 @@
 # Stable-Baselines3 SAC on tetherfly, in rl-baselines3-zoo's format (see ppo.yml for the keys
 # and the native batch). Not tuned: no SAC model has been trained with these to convergence
 # (baselines/models/README.md).
-tetherfly/FigureEight-v0:
+tetherfly/FigureEight-v1:
   n_envs: 4
   n_timesteps: !!float 2e5
   policy: MlpPolicy
@@ -19,7 +19,7 @@ tetherfly/FigureEight-v0:
   train_freq: 1
   gradient_steps: 1
   policy_kwargs: "dict(net_arch=[256, 256])"
-tetherfly/TakeoffFigureEight-v0:
+tetherfly/TakeoffFigureEight-v1:
   n_envs: 4
   n_timesteps: !!float 5e5
   policy: MlpPolicy

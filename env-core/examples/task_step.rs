@@ -39,8 +39,8 @@ fn episode(
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let episodes: u64 = std::env::args().nth(1).map_or(Ok(3), |s| s.parse())?;
     for id in [
-        "tetherfly/FigureEight-v0",
-        "tetherfly/TakeoffFigureEight-v0",
+        "tetherfly/FigureEight-v1",
+        "tetherfly/TakeoffFigureEight-v1",
     ] {
         for wind in ["calm", "front", "side", "gusty", "random"] {
             for mode in ["guidance", "surfaces"] {

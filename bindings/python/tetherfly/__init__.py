@@ -3,13 +3,13 @@ small glider (Fagiano et al., IEEE TCST 2017).
 
 Importing the package registers the Gymnasium environments:
 
-- ``tetherfly/FigureEight-v0``: the guidance task; each episode starts at the safe altitude, after
+- ``tetherfly/FigureEight-v1``: the guidance task; each episode starts at the safe altitude, after
   the paper's controller has taken off and climbed;
-- ``tetherfly/TakeoffFigureEight-v0``: the whole mission from standstill on the slide.
+- ``tetherfly/TakeoffFigureEight-v1``: the whole mission from standstill on the slide.
 
 >>> import gymnasium as gym
 >>> import tetherfly
->>> env = gym.make("tetherfly/FigureEight-v0", plant="simplified", wind="calm")
+>>> env = gym.make("tetherfly/FigureEight-v1", plant="simplified", wind="calm")
 >>> obs, info = env.reset(seed=0)
 
 The simulation is in Rust (``tetherfly._core``); this package is the Python front: environments,

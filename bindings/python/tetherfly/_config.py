@@ -24,8 +24,8 @@ from gymnasium.utils import seeding
 from tetherfly import _core
 from tetherfly._core import ParameterError
 
-FIGURE_EIGHT_ID = "tetherfly/FigureEight-v0"
-TAKEOFF_FIGURE_EIGHT_ID = "tetherfly/TakeoffFigureEight-v0"
+FIGURE_EIGHT_ID = "tetherfly/FigureEight-v1"
+TAKEOFF_FIGURE_EIGHT_ID = "tetherfly/TakeoffFigureEight-v1"
 
 # -- options -----------------------------------------------------------------------------------
 

@@ -274,7 +274,7 @@ def _json_object(text: str) -> dict[str, Any]:
 
 
 class FigureEightEnv(TetherflyEnv):
-    """The guidance task ``tetherfly/FigureEight-v0``: fly the paper's two-point figure-of-eight.
+    """The guidance task ``tetherfly/FigureEight-v1``: fly the paper's two-point figure-of-eight.
 
     ## Description
 
@@ -342,7 +342,7 @@ class FigureEightEnv(TetherflyEnv):
 
     ## Arguments
 
-    ``gym.make("tetherfly/FigureEight-v0", render_mode=None, **options)`` with the keyword
+    ``gym.make("tetherfly/FigureEight-v1", render_mode=None, **options)`` with the keyword
     options of :class:`TetherflyEnv`.
     """
 
@@ -350,18 +350,18 @@ class FigureEightEnv(TetherflyEnv):
 
 
 class TakeoffFigureEightEnv(TetherflyEnv):
-    """The whole mission ``tetherfly/TakeoffFigureEight-v0``: take off, climb and fly the eight.
+    """The whole mission ``tetherfly/TakeoffFigureEight-v1``: take off, climb and fly the eight.
 
     ## Description
 
-    As ``tetherfly/FigureEight-v0``, but each episode starts with the aircraft at standstill on
+    As ``tetherfly/FigureEight-v1``, but each episode starts with the aircraft at standstill on
     the slide of the ground station. The ground station starts the launch on its own (as in the
     paper: no communication with the aircraft); the agent must detect it, climb and fly the
     pattern. Until lift-off the aircraft rides on the slide whatever the agent commands.
 
     ## Action Space
 
-    ``Box(-1, 1, (3,), float32)``, as in ``FigureEight-v0`` (guidance references or control
+    ``Box(-1, 1, (3,), float32)``, as in ``FigureEight-v1`` (guidance references or control
     surfaces, by ``action_mode``).
 
     | Num | guidance         | surfaces         |
@@ -372,7 +372,7 @@ class TakeoffFigureEightEnv(TetherflyEnv):
 
     ## Observation Space
 
-    As in ``FigureEight-v0`` (the table there): 24 on-board measurements and pattern entries,
+    As in ``FigureEight-v1`` (the table there): 24 on-board measurements and pattern entries,
     27 with ``observe_ground_station=True``; float32 with finite bounds. On the slide, before the
     launch, the aircraft measures standstill and gravity only.
 
@@ -391,7 +391,7 @@ class TakeoffFigureEightEnv(TetherflyEnv):
 
     ## Arguments
 
-    ``gym.make("tetherfly/TakeoffFigureEight-v0", render_mode=None, **options)`` with the
+    ``gym.make("tetherfly/TakeoffFigureEight-v1", render_mode=None, **options)`` with the
     keyword options of :class:`TetherflyEnv`.
     """
 
@@ -422,17 +422,17 @@ class _TimeLimitedEntryPoint:
         return f"<entry point of {self.env_class.__name__} with its TimeLimit>"
 
 
-#: The entry point of ``tetherfly/FigureEight-v0``.
+#: The entry point of ``tetherfly/FigureEight-v1``.
 make_figure_eight = _TimeLimitedEntryPoint(FigureEightEnv)
-#: The entry point of ``tetherfly/TakeoffFigureEight-v0``.
+#: The entry point of ``tetherfly/TakeoffFigureEight-v1``.
 make_takeoff_figure_eight = _TimeLimitedEntryPoint(TakeoffFigureEightEnv)
 
 
 class EnvFactory:
     """A picklable ``() -> gym.Env`` for ``SubprocVecEnv`` and other process pools.
 
-    ``EnvFactory("tetherfly/FigureEight-v0", plant="simplified")()`` is
-    ``gym.make("tetherfly/FigureEight-v0", plant="simplified")``. Because this class lives in the
+    ``EnvFactory("tetherfly/FigureEight-v1", plant="simplified")()`` is
+    ``gym.make("tetherfly/FigureEight-v1", plant="simplified")``. Because this class lives in the
     ``tetherfly`` package, unpickling it in a spawned worker imports ``tetherfly`` and so registers
     the ids there (a bare ``functools.partial(gym.make, id)`` does not).
 

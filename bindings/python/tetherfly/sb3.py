@@ -2,7 +2,7 @@
 
 >>> from stable_baselines3 import PPO
 >>> from tetherfly.sb3 import make_vec_env
->>> venv = make_vec_env("tetherfly/FigureEight-v0", 8, seed=0)
+>>> venv = make_vec_env("tetherfly/FigureEight-v1", 8, seed=0)
 >>> model = PPO("MlpPolicy", venv).learn(2048)  # doctest: +SKIP
 
 The batch steps in one Rust call with the GIL released, with same-step autoreset (SB3's

@@ -1,7 +1,7 @@
 """Throughput benchmark: ``python -m tetherfly.throughput`` (the CLI's ``tetherfly bench``).
 
 Env steps per second and the real-time factor (simulated seconds per wall-clock second, summed
-over the sub-envs) of ``tetherfly/FigureEight-v0`` (6-DOF, random wind, 0.1 s decisions) for:
+over the sub-envs) of ``tetherfly/FigureEight-v1`` (6-DOF, random wind, 0.1 s decisions) for:
 
 - ``core``: ``_core.BatchEnv.step`` alone (the native batch, GIL released);
 - ``gym-vector``: ``tetherfly.vector.FigureEightVectorEnv`` (``gym.make_vec``'s native env);

@@ -312,12 +312,12 @@ def _report_infos(report: ResetReport) -> dict[str, Any]:
 
 
 class FigureEightVectorEnv(TetherflyGymVectorEnv):
-    """``tetherfly/FigureEight-v0`` as a native vector environment."""
+    """``tetherfly/FigureEight-v1`` as a native vector environment."""
 
     TASK_ID = FIGURE_EIGHT_ID
 
 
 class TakeoffFigureEightVectorEnv(TetherflyGymVectorEnv):
-    """``tetherfly/TakeoffFigureEight-v0`` as a native vector environment."""
+    """``tetherfly/TakeoffFigureEight-v1`` as a native vector environment."""
 
     TASK_ID = TAKEOFF_FIGURE_EIGHT_ID

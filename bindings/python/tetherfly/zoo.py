@@ -3,9 +3,9 @@
 rl-zoo trains from hyperparameter files keyed by env id, with its own callbacks (evaluation,
 checkpoints, SB3's progress bar), ``VecNormalize`` statistics, tensorboard and optuna:
 
-    python -m rl_zoo3.train --algo ppo --env tetherfly/FigureEight-v0 \\
+    python -m rl_zoo3.train --algo ppo --env tetherfly/FigureEight-v1 \\
         --gym-packages tetherfly --conf-file baselines/hyperparams/ppo.yml
-    python -m rl_zoo3.enjoy --algo ppo --env tetherfly/FigureEight-v0 \\
+    python -m rl_zoo3.enjoy --algo ppo --env tetherfly/FigureEight-v1 \\
         --gym-packages tetherfly -f logs --no-render
 
 The zoo builds its environments as a ``DummyVecEnv`` of ``gym.make`` environments (its

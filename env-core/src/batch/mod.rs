@@ -22,7 +22,7 @@
 //! ```
 //! use tetherfly_core::batch::{AutoresetMode, BatchBuffers, BatchEnv, BatchOptions};
 //! use tetherfly_core::task::task_config;
-//! let params = task_config("tetherfly/FigureEight-v0", r#"{"plant": "simplified"}"#).unwrap();
+//! let params = task_config("tetherfly/FigureEight-v1", r#"{"plant": "simplified"}"#).unwrap();
 //! let opts = BatchOptions { num_threads: Some(2), ..BatchOptions::default() };
 //! let mut batch = BatchEnv::new(&params, 4, 0, &opts).unwrap();
 //! let mut buf = BatchBuffers::new(4, batch.obs_dim());

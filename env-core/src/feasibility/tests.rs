@@ -57,7 +57,11 @@ fn a_launch_below_the_stall_speed_names_the_wing_loading_and_the_launch() {
 }
 
 /// An edit of the paper's mission, the field its error names, leaves its message must name.
-type Case = (fn(&mut MissionParams), &'static str, &'static [&'static str]);
+type Case = (
+    fn(&mut MissionParams),
+    &'static str,
+    &'static [&'static str],
+);
 
 #[test]
 fn each_check_names_its_fields() {

@@ -12,7 +12,7 @@
 //!
 //! ```
 //! use tetherfly_core::task::{TaskEnv, task_config};
-//! let params = task_config("tetherfly/FigureEight-v0", r#"{"wind": "calm"}"#).unwrap();
+//! let params = task_config("tetherfly/FigureEight-v1", r#"{"wind": "calm"}"#).unwrap();
 //! let mut env = TaskEnv::new(&params, 0).unwrap();
 //! env.reset(Some(42)).unwrap();
 //! let out = env.step(&[0.0, 0.3, 0.1]).unwrap();

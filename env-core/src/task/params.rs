@@ -19,9 +19,9 @@ use crate::sim::PlantKind;
 use crate::wind::{PRESET_NAMES, WindParams};
 
 /// Registered id of the guidance task that starts at the safe altitude.
-pub const FIGURE_EIGHT_ID: &str = "tetherfly/FigureEight-v0";
+pub const FIGURE_EIGHT_ID: &str = "tetherfly/FigureEight-v1";
 /// Registered id of the whole mission from standstill on the slide.
-pub const TAKEOFF_FIGURE_EIGHT_ID: &str = "tetherfly/TakeoffFigureEight-v0";
+pub const TAKEOFF_FIGURE_EIGHT_ID: &str = "tetherfly/TakeoffFigureEight-v1";
 /// Every registered id, in registration order.
 pub const TASK_IDS: [&str; 2] = [FIGURE_EIGHT_ID, TAKEOFF_FIGURE_EIGHT_ID];
 
@@ -689,7 +689,7 @@ mod tests {
             (TaskKind::TakeoffFigureEight, 150.0)
         );
         let e = TaskParams::for_id("tetherfly/Nope-v0").unwrap_err();
-        assert!(e.to_string().contains("FigureEight-v0"), "{e}");
+        assert!(e.to_string().contains("FigureEight-v1"), "{e}");
     }
 
     #[test]

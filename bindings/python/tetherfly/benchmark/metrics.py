@@ -44,8 +44,9 @@ class EpisodeLog:
 @dataclass(frozen=True)
 class Metric:
     """A per-episode metric as the statistics see it: its key (a flight metric of the core's,
-    ``_core.FLIGHT_METRIC_NAMES``), its table header and unit, and which way is better (``"lower"``, ``"higher"``, ``"one"`` for
-    closest to 1, or None where no direction is right, e.g. the cycle rate)."""
+    ``_core.FLIGHT_METRIC_NAMES``), its table header and unit, and which way is better
+    (``"lower"``, ``"higher"``, ``"one"`` for closest to 1, or None where no direction is
+    right, e.g. the cycle rate)."""
 
     key: str
     name: str
