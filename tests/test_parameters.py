@@ -113,6 +113,7 @@ def test_a_failed_take_off_names_the_mission_fields_that_differ_from_the_papers(
         wind={"mean_speed_m_s": 9.0, "direction_from_rad": 3.14},
         params={"sim": {"aircraft": {"aero": {"cm0": 0.05}}}},
     )
+
     def reset_every_seed() -> None:
         for seed in range(20):
             env.reset(seed=seed)
