@@ -22,7 +22,8 @@ What the zoo does not do, this script adds, and nothing else:
   ``baselines/compare.py`` read: ``OUT/final_model.zip`` with
   ``OUT/final_model_vecnormalize.pkl`` beside it (the zoo writes ``<run>/<env>.zip`` and
   ``<run>/<env>/vecnormalize.pkl``), and ``OUT/train.json`` (command, seed, wall time,
-  hyperparameters, the zoo's run directory).
+  hyperparameters, the zoo's run directory, and the versions: tetherfly's package, commit,
+  model version and benchmark protocol, and the libraries' of ``provenance_record``).
 
 Arguments after ``--`` go to ``rl_zoo3.train`` as they are (e.g. ``-- --env-kwargs
 plant:"'simplified'"`` or ``-- -params learning_rate:1e-4``).
@@ -150,6 +151,8 @@ def train(args: argparse.Namespace) -> Path:
     from huggingface_sb3 import EnvironmentName
 
     from tetherfly import ParameterError
+    from tetherfly.benchmark import model_version, protocol_version
+    from tetherfly.benchmark.provenance import provenance_record, source_commit
     from tetherfly.benchmark.seeds import check_training_seeds
 
     hp = load_hyperparams(args.algo, args.env)
@@ -178,6 +181,11 @@ def train(args: argparse.Namespace) -> Path:
     if stats.exists():
         shutil.copyfile(stats, out / "final_model_vecnormalize.pkl")
     timesteps = int(args.timesteps if args.timesteps is not None else hp["n_timesteps"])
+    versions = provenance_record()
+    # The trainer's own checkout, where the installed package cannot tell (a wheel install).
+    versions["trainer_commit"] = source_commit(Path(__file__).resolve().parent)
+    versions["model_version"] = model_version()
+    versions["protocol"] = protocol_version()
     with open(out / "train.json", "w") as f:
         json.dump(
             {
@@ -190,6 +198,7 @@ def train(args: argparse.Namespace) -> Path:
                 "timesteps": timesteps,
                 "wall_s": round(wall_s, 1),
                 "hyperparams": hp,
+                "versions": versions,
             },
             f,
             indent=2,

@@ -117,7 +117,12 @@ def test_train_ppo_then_evaluate_pipeline(tmp_path):
     )
     model_path = train.train(args)
     assert model_path.exists()
-    assert json.loads((tmp_path / "ppo" / "train.json").read_text())["timesteps"] == 4096
+    record = json.loads((tmp_path / "ppo" / "train.json").read_text())
+    assert record["timesteps"] == 4096
+    versions = record["versions"]
+    assert versions["model_version"] == bm.model_version()
+    assert versions["protocol"] == bm.protocol_version()
+    assert versions["versions"]["stable_baselines3"] and versions["package"]["version"]
     results = bm.evaluate(str(model_path), suite=TINY_SUITE, algo="ppo")
     assert results["total"]["episodes"] == 2
     assert results["policy"].startswith("ppo:")

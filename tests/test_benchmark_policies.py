@@ -141,12 +141,12 @@ def test_training_runs_of_one_algorithm_pool_their_episodes(tmp_path, by_path):
 
 
 def _zero_per_obs(obs):
-    assert obs.shape == (24,)  # the task's own observation
+    assert obs.shape == (25,)  # the task's own observation
     return np.zeros(3)
 
 
 class _Zero(torch.nn.Module):
-    def __init__(self, inputs: int = 24) -> None:
+    def __init__(self, inputs: int = 25) -> None:
         super().__init__()
         self.layer = torch.nn.Linear(inputs, 3)
         torch.nn.init.zeros_(self.layer.weight)
@@ -169,7 +169,7 @@ def test_callables_batched_or_not_batch_policies_and_torch_modules_fly_alike():
     results = {k: bm.evaluate(p, suite=SHORT, reps=100) for k, p in kinds.items()}
     first = _metrics(results["per observation"])
     assert all(_metrics(r) == first for r in results.values())
-    assert "torch module on the first 24" in results["torch"]["runs"][0]["notes"][0]
+    assert "torch module on the first 25" in results["torch"]["runs"][0]["notes"][0]
 
 
 def test_mismatched_spaces_fail_at_once_naming_both(tmp_path):
@@ -179,7 +179,7 @@ def test_mismatched_spaces_fail_at_once_naming_both(tmp_path):
     msg = str(err.value)
     assert "Box([-1. -1. -8.], [1. 1. 8.], (3,), float32)" in msg
     assert "Box(-2.0, 2.0, (1,), float32)" in msg
-    assert "observation Box of shape (27,)" in msg and "Box(-1.0, 1.0, (3,), float32)" in msg
+    assert "observation Box of shape (28,)" in msg and "Box(-1.0, 1.0, (3,), float32)" in msg
     with pytest.raises(ParameterError, match="first layer takes 40 inputs"):
         bm.evaluate(_Zero(40), suite=SHORT)
     with pytest.raises(ParameterError, match=r"returned actions of shape \(2, 2\).*\(2, 3\)"):

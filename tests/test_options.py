@@ -34,7 +34,7 @@ def test_numpy_scalars_are_accepted_as_their_python_values() -> None:
         _config.options_json({"x": np.arange(3, dtype=np.float32) / 10}) == '{"x": [0.0, 0.1, 0.2]}'
     )
     env = gym.make(tetherfly.FIGURE_EIGHT_ID, **numpy)
-    assert env.observation_space.shape == (27,)
+    assert env.observation_space.shape == (28,)
     env.close()
 
 

@@ -195,6 +195,7 @@ impl TaskEnv {
         info.set_item("t_s", out.t_s)?;
         info.set_item("phase", out.phase.name())?;
         info.set_item("active_target", Target::code(Some(out.active_target)))?;
+        info.set_item("twist_turns", out.twist_turns)?;
         // Deprecated: the observation's sign code of the active target (+1 p^I, -1 p^II).
         info.set_item("active_zone", out.active_target.sign() as i8)?;
         (obs, out.reward, out.terminated, out.truncated, info).into_pyobject(py)

@@ -34,6 +34,10 @@ const HISTORY: &[(u32, u64)] = &[
     // saturating on the motor), the ground-station law's thresholds, rates and reel-in speed,
     // the 0.1 kg carriage; the log law evaluated with one logarithm.
     (2, 0xe905_4d98_be3a_6850),
+    // 3: issue 15, tether twist in the tasks: the observation's `twist` component (index 24;
+    // the ground station's signals move to 25-27), the reward's `twist` term and the
+    // `twist_limit` termination. The missions' numbers are unchanged.
+    (3, 0x9c76_a45e_450d_e07e),
 ];
 
 /// FNV-1a, 64 bit: tiny, stable and good enough to detect any change of the inputs.

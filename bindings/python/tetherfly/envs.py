@@ -63,7 +63,8 @@ class TetherflyEnv(gym.Env[np.ndarray, np.ndarray]):
     - ``sensors``: ``"ideal"``, ``"prototype"`` or a dict of ``SensorParams`` fields;
     - ``params``: a deep override of the mission parameters, e.g.
       ``{"sim": {"aircraft": {"aero": {"cm0": 0.05}}}}``;
-    - ``reward``: a dict of ``RewardParams`` fields.
+    - ``reward``: a dict of ``RewardParams`` fields;
+    - ``envelope``: a dict of ``Envelope`` fields (termination limits, e.g. ``max_twist_turns``).
 
     Any other keyword is passed on to the core too, which rejects an unknown one by name.
 
@@ -299,10 +300,10 @@ class FigureEightEnv(TetherflyEnv):
 
     ## Observation Space
 
-    ``Box(low, high, (24,), float32)`` (27 with ``observe_ground_station=True``), finite bounds;
+    ``Box(low, high, (25,), float32)`` (28 with ``observe_ground_station=True``), finite bounds;
     values are clipped to them. What the aircraft measures on board at 50 Hz plus the pattern
-    relative to the aircraft (names: ``env.unwrapped.observation_names``, units:
-    ``observation_units``; frames: inertial X north, Y east, Z altitude; body FRD):
+    relative to the aircraft and the tether twist (names: ``env.unwrapped.observation_names``,
+    units: ``observation_units``; frames: inertial X north, Y east, Z altitude; body FRD):
 
     | Num   | Observation                                       | Unit   | Min    | Max   |
     |-------|---------------------------------------------------|--------|--------|-------|
@@ -317,16 +318,18 @@ class FigureEightEnv(TetherflyEnv):
     | 17-19 | p^I - position                                    | m      | -400   | 400   |
     | 20-22 | p^II - position                                   | m      | -400   | 400   |
     | 23    | active turn zone: +1 toward p^I, -1 toward p^II   | 1      | -1     | 1     |
-    | 24    | (ground station) free tether length               | m      | 0      | 200   |
-    | 25    | (ground station) tether speed, + paying out       | m/s    | -50    | 50    |
-    | 26    | (ground station) spring compression               | m      | 0      | 0.5   |
+    | 24    | tether twist since the launch (+ clockwise)       | turns  | -10    | 10    |
+    | 25    | (ground station) free tether length               | m      | 0      | 200   |
+    | 26    | (ground station) tether speed, + paying out       | m/s    | -50    | 50    |
+    | 27    | (ground station) spring compression               | m      | 0      | 0.5   |
 
     ## Rewards
 
     The sum of the named terms returned in ``info["reward_terms"]`` (they add up to the reward):
     ``progress`` along the pattern between its two turn zones, ``zone_bonus`` for reaching the
     active zone, and penalties ``altitude`` (error to the target altitude), ``tension`` (tether
-    force), ``tether_length``, ``bank`` and ``termination``. Weights: the ``reward`` option
+    force), ``tether_length``, ``bank``, ``twist`` (tether twist beyond 1.5 turns) and
+    ``termination``. Weights: the ``reward`` option
     (``RewardParams``). See ``docs/tasks.md``.
 
     ## Starting State
@@ -336,8 +339,9 @@ class FigureEightEnv(TetherflyEnv):
 
     ## Episode End
 
-    Terminated on crash, stall, tether at full length (150 m) or leaving the flight envelope
-    (``info["termination"]`` names the cause). Truncated after ``episode_duration_s`` (default
+    Terminated on crash, stall, tether at full length (150 m), leaving the flight envelope or a
+    tether twisted 2.5 turns (``twist_limit``; ``info["termination"]`` names the cause,
+    ``info["twist_turns"]`` is the twist). Truncated after ``episode_duration_s`` (default
     120 s, i.e. 1200 steps at the default 0.1 s decision period).
 
     ## Arguments
@@ -372,9 +376,9 @@ class TakeoffFigureEightEnv(TetherflyEnv):
 
     ## Observation Space
 
-    As in ``FigureEight-v1`` (the table there): 24 on-board measurements and pattern entries,
-    27 with ``observe_ground_station=True``; float32 with finite bounds. On the slide, before the
-    launch, the aircraft measures standstill and gravity only.
+    As in ``FigureEight-v1`` (the table there): 25 on-board measurements, pattern entries and
+    the twist, 28 with ``observe_ground_station=True``; float32 with finite bounds. On the
+    slide, before the launch, the aircraft measures standstill and gravity only.
 
     ## Rewards
 
@@ -386,8 +390,8 @@ class TakeoffFigureEightEnv(TetherflyEnv):
 
     ## Episode End
 
-    Terminated on crash, stall, tether at full length or leaving the flight envelope;
-    truncated after ``episode_duration_s`` (default 150 s, 1500 steps at 0.1 s).
+    Terminated on crash, stall, tether at full length, leaving the flight envelope or a
+    twisted tether; truncated after ``episode_duration_s`` (default 150 s, 1500 steps at 0.1 s).
 
     ## Arguments
 

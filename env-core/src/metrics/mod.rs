@@ -20,11 +20,13 @@ mod pulls;
 mod recorder;
 mod shape;
 mod turns;
+mod twist;
 
 use serde::{Deserialize, Serialize};
 
 pub use recorder::Recorder;
 pub use shape::self_crossings;
+pub use twist::TwistCounter;
 
 use crate::mission::MissionLog;
 
@@ -101,6 +103,10 @@ pub struct FlightMetrics {
     pub distance_max_m: f64,
     pub slack_mean_m: Option<f64>,
     pub slack_max_m: f64,
+    /// Tether twist ([`TwistCounter`], turns since the launch, positive counter-clockwise seen
+    /// from above): at the last sample, and the largest |twist| over the window.
+    pub twist_net_turns: f64,
+    pub twist_max_abs_turns: f64,
     // -- pattern window ------------------------------------------------------------------------
     /// Start of the pattern window (s).
     pub window_start_s: Option<f64>,

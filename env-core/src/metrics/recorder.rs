@@ -5,6 +5,7 @@
 use super::pulls::Pulls;
 use super::shape::{mean_of, percentile, self_crossings};
 use super::turns::SettledTurns;
+use super::twist::TwistCounter;
 use super::{
     CLIMB_SETTLE_S, CROSSING_PATH_PERIOD_S, END_STOP_MARGIN_M, FREE_TENSION_N, FlightMetrics,
     IMPULSE_THRESHOLD_N, MIN_PATTERN_SAMPLES, SETTLE_AFTER_FIRST_SWITCH_S, STRAIGHT_ROLL_DEG,
@@ -183,6 +184,9 @@ pub struct Recorder {
     distance_max_m: f64,
     slack_sum: f64,
     slack_max_m: f64,
+    /// The twist at the launch, to restart from on [`Recorder::clear`].
+    twist_at_launch: TwistCounter,
+    twist: TwistCounter,
     climb: Climb,
     window: Option<Window>,
 }
@@ -192,6 +196,7 @@ impl Recorder {
     /// tensioner stiffness enter the definitions).
     pub fn new(params: &MissionParams) -> Self {
         let gs = &params.sim.ground_station;
+        let twist_at_launch = TwistCounter::new(params.sim.takeoff_course_rad);
         Self {
             defs: Definitions {
                 min_turn_radius_m: params.controller.high.min_turn_radius_m,
@@ -213,6 +218,8 @@ impl Recorder {
             distance_max_m: 0.0,
             slack_sum: -0.0,
             slack_max_m: 0.0,
+            twist_at_launch,
+            twist: twist_at_launch,
             climb: Climb::default(),
             window: None,
         }
@@ -229,6 +236,7 @@ impl Recorder {
         self.distance_max_m = 0.0;
         self.slack_sum = -0.0;
         self.slack_max_m = 0.0;
+        self.twist = self.twist_at_launch;
         self.climb = Climb::default();
         self.window = None;
     }
@@ -263,6 +271,7 @@ impl Recorder {
         self.distance_max_m = self.distance_max_m.max(r.distance_m);
         self.slack_sum += r.slack_length_m;
         self.slack_max_m = self.slack_max_m.max(r.slack_length_m);
+        self.twist.push(r.yaw_rad);
         self.climb.push(r);
         let defs = self.defs;
         if let Some(w) = self.window.as_mut().filter(|w| r.t_s >= w.start_s) {
@@ -297,6 +306,8 @@ impl Recorder {
             distance_max_m: self.distance_max_m,
             slack_mean_m: mean_of(self.slack_sum, self.n),
             slack_max_m: self.slack_max_m,
+            twist_net_turns: self.twist.turns(),
+            twist_max_abs_turns: self.twist.max_abs_turns(),
             ..FlightMetrics::default()
         };
         self.climb.fill(&mut m);

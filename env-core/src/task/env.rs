@@ -7,14 +7,14 @@ use super::action::{ActionValue, Command, check_action};
 use super::observation::{MAX_OBS_DIM, obs_dim, write_observation};
 use super::params::{TaskKind, TaskParams};
 use super::reward::{
-    MAX_ALTITUDE_ERROR_M, MAX_EXCESS_LINE_M, MAX_PROGRESS_SPEED_M_S, MAX_TENSION_N,
-    RewardAccumulator, RewardTerms,
+    MAX_ALTITUDE_ERROR_M, MAX_EXCESS_LINE_M, MAX_EXCESS_TWIST_TURNS, MAX_PROGRESS_SPEED_M_S,
+    MAX_TENSION_N, RewardAccumulator, RewardTerms,
 };
 use super::{TaskError, TerminationCause};
 use crate::controller::{CONTROL_PERIOD_S, LowLevelController, Pattern, Phase, References, Target};
 use crate::error::ParamError;
 use crate::measurements::OnboardMeasurements;
-use crate::metrics::{FlightMetrics, Recorder};
+use crate::metrics::{FlightMetrics, Recorder, TwistCounter};
 use crate::mission::{ClosedLoop, MissionEvents, SampledSystem};
 use crate::rng::SimRng;
 use crate::sim::{Contact, Simulation};
@@ -61,6 +61,8 @@ pub struct StepOutcome {
     pub phase: Phase,
     /// The active target after the step.
     pub active_target: Target,
+    /// The tether twist after the step (turns, [`TwistCounter::turns`]).
+    pub twist_turns: f64,
 }
 
 /// The state of the episode in progress.
@@ -80,6 +82,8 @@ struct Episode {
     target_distance_m: f64,
     /// Uninterrupted stall so far (s).
     stalled_s: f64,
+    /// The tether twist since the launch, fed the true yaw at every tick.
+    twist: TwistCounter,
     /// The guidance's events (take-off, safe altitude, first switch); the plant's are the
     /// simulation's.
     events: MissionEvents,
@@ -222,9 +226,14 @@ impl TaskEnv {
         };
         let phase = self.params.kind.reset_phase();
         let meas = system.measure();
-        let truth = system.sim().true_measurements().position_xyz_m;
+        let true_meas = system.sim().true_measurements();
+        let truth = true_meas.position_xyz_m;
         // The target the reference controller chose at the switch (eq. 26), or the farthest.
         let target = handed_over.unwrap_or_else(|| self.pattern.farthest(truth));
+        // The reference's take-off climbs straight along the slide's course, so the twist at
+        // the hand-over is the heading's change since the launch, within half a turn.
+        let mut twist = TwistCounter::new(mission.sim.takeoff_course_rad);
+        twist.push(true_meas.yaw_rad);
         Ok(Ok(Episode {
             low,
             meas,
@@ -233,6 +242,7 @@ impl TaskEnv {
             target,
             target_distance_m: self.pattern.horizontal_distance_m(target, truth),
             stalled_s: 0.0,
+            twist,
             events,
             recorder: None,
             steps: 0,
@@ -296,6 +306,7 @@ impl TaskEnv {
             &ep.meas,
             pattern.targets_xyz_m(),
             ep.target,
+            ep.twist.turns(),
             ground.as_ref(),
         )
     }
@@ -352,6 +363,7 @@ impl TaskEnv {
             t_s: ep.system.sim().time_s(),
             phase: ep.phase,
             active_target: ep.target,
+            twist_turns: ep.twist.turns(),
         };
         self.episode = Some(ep);
         Ok(outcome)
@@ -431,6 +443,10 @@ impl TaskEnv {
         let excess_m = (free_m - self.pattern.centre_distance_m()).clamp(0.0, MAX_EXCESS_LINE_M);
         acc.excess_line_m_s += excess_m * dt;
         acc.bank_excess_rad_s += (truth.roll_rad.abs() - w.bank_threshold_rad).max(0.0) * dt;
+        ep.twist.push(truth.yaw_rad);
+        let twist_abs = ep.twist.turns().abs();
+        acc.twist_excess_turn_s +=
+            (twist_abs - w.twist_free_turns).clamp(0.0, MAX_EXCESS_TWIST_TURNS) * dt;
         if ep.recorder.is_some() {
             let record = Record::capture(sim, &self.guidance(ep));
             if let Some(rec) = ep.recorder.as_mut() {
@@ -462,6 +478,9 @@ impl TaskEnv {
             {
                 return Some(TerminationCause::Envelope);
             }
+        }
+        if twist_abs >= env.max_twist_turns {
+            return Some(TerminationCause::TwistLimit);
         }
         None
     }

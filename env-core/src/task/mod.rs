@@ -38,8 +38,9 @@ pub use action::{
 };
 pub use env::{MAX_RESET_ATTEMPTS, MAX_TAKEOFF_S, StepOutcome, TaskEnv, TaskEnvSnapshot};
 pub use observation::{
-    IDX_TARGET_1, IDX_TARGET_2, IDX_ZONE, MAX_OBS_DIM, OBS_DIM_ONBOARD, OBS_DIM_WITH_GROUND,
-    measurements_from_observation, obs_dim, observation_high, observation_low, observation_names,
+    IDX_TARGET_1, IDX_TARGET_2, IDX_TWIST, IDX_ZONE, MAX_OBS_DIM, MAX_OBSERVED_TWIST_TURNS,
+    OBS_DIM_ONBOARD, OBS_DIM_WITH_GROUND, measurements_from_observation, obs_dim, observation_high,
+    observation_low, observation_names,
 };
 pub use options::{MISSION_OPTION_KEYS, TASK_OPTION_KEYS, mission_config, task_config};
 pub use params::{
@@ -63,12 +64,21 @@ pub enum TerminationCause {
     Envelope,
     /// The state became non-finite.
     Numerical,
+    /// The tether twisted `envelope.max_twist_turns` ([`crate::metrics::TwistCounter`]).
+    TwistLimit,
 }
 
 impl TerminationCause {
-    /// Stable names: "crash", "stall", "tether_limit", "envelope", "numerical".
-    pub const NAMES: [&'static str; 5] =
-        ["crash", "stall", "tether_limit", "envelope", "numerical"];
+    /// Stable names: "crash", "stall", "tether_limit", "envelope", "numerical", "twist_limit"
+    /// (a new cause is appended, so that the codes of the others stay).
+    pub const NAMES: [&'static str; 6] = [
+        "crash",
+        "stall",
+        "tether_limit",
+        "envelope",
+        "numerical",
+        "twist_limit",
+    ];
 
     /// The code of an optional cause in batch outputs: the index in [`Self::NAMES`], -1 for
     /// none.
@@ -83,6 +93,7 @@ impl TerminationCause {
             Self::TetherLimit => "tether_limit",
             Self::Envelope => "envelope",
             Self::Numerical => "numerical",
+            Self::TwistLimit => "twist_limit",
         }
     }
 }

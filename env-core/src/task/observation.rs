@@ -1,5 +1,6 @@
-//! The observation: on-board measurements, the pattern relative to the aircraft and the active
-//! turn zone, optionally the ground station's signals; float32, clipped to finite bounds.
+//! The observation: on-board measurements, the pattern relative to the aircraft, the active
+//! turn zone and the tether twist, optionally the ground station's signals; float32, clipped to
+//! finite bounds.
 //!
 //! Order (fixed; indices are part of the task's definition, see `docs/tasks.md`):
 //!
@@ -16,9 +17,10 @@
 //! | 17-19 | p^I - position | m | [-400, 400] |
 //! | 20-22 | p^II - position | m | [-400, 400] |
 //! | 23 | active turn zone: +1 toward p^I, -1 toward p^II | 1 | [-1, 1] |
-//! | 24 | (ground station) free tether length | m | [0, 200] |
-//! | 25 | (ground station) tether speed, positive paying out | m/s | [-50, 50] |
-//! | 26 | (ground station) spring compression | m | [0, 0.5] |
+//! | 24 | tether twist since the launch ([`crate::metrics::TwistCounter`]) | turns | [-10, 10] |
+//! | 25 | (ground station) free tether length | m | [0, 200] |
+//! | 26 | (ground station) tether speed, positive paying out | m/s | [-50, 50] |
+//! | 27 | (ground station) spring compression | m | [0, 0.5] |
 
 use std::f32::consts::{FRAC_PI_2, PI};
 
@@ -26,9 +28,9 @@ use crate::controller::Target;
 use crate::measurements::{GroundMeasurements, OnboardMeasurements};
 
 /// Components without the ground station.
-pub const OBS_DIM_ONBOARD: usize = 24;
+pub const OBS_DIM_ONBOARD: usize = 25;
 /// Components with the ground station.
-pub const OBS_DIM_WITH_GROUND: usize = 27;
+pub const OBS_DIM_WITH_GROUND: usize = 28;
 /// The largest observation (for fixed buffers).
 pub const MAX_OBS_DIM: usize = OBS_DIM_WITH_GROUND;
 
@@ -38,6 +40,11 @@ pub const IDX_TARGET_1: usize = 17;
 pub const IDX_TARGET_2: usize = 20;
 /// Index of the active zone.
 pub const IDX_ZONE: usize = 23;
+/// Index of the tether twist (turns).
+pub const IDX_TWIST: usize = 24;
+/// The twist's observation bound (turns): four times the default `twist_limit`
+/// (`Envelope::max_twist_turns`), so that only a task run without the limit clips it.
+pub const MAX_OBSERVED_TWIST_TURNS: f32 = 10.0;
 
 /// (name, unit, low, high) of every component, in order.
 const COMPONENTS: [(&str, &str, f32, f32); MAX_OBS_DIM] = [
@@ -65,6 +72,12 @@ const COMPONENTS: [(&str, &str, f32, f32); MAX_OBS_DIM] = [
     ("target_2_rel_y", "m", -400.0, 400.0),
     ("target_2_rel_z", "m", -400.0, 400.0),
     ("active_zone", "1", -1.0, 1.0),
+    (
+        "twist",
+        "turns",
+        -MAX_OBSERVED_TWIST_TURNS,
+        MAX_OBSERVED_TWIST_TURNS,
+    ),
     ("tether_length", "m", 0.0, 200.0),
     ("tether_speed", "m/s", -50.0, 50.0),
     ("spring_compression", "m", 0.0, 0.5),
@@ -103,7 +116,8 @@ pub fn observation_high(observe_ground_station: bool) -> Vec<f32> {
         .collect()
 }
 
-/// Writes the observation into `out` (length [`obs_dim`]), clipped to the bounds. A NaN
+/// Writes the observation into `out` (length [`obs_dim`]), clipped to the bounds; `twist_turns`
+/// is the episode's [`crate::metrics::TwistCounter::turns`]. A NaN
 /// component becomes 0 (then clipped), an infinite one its bound: no NaN or inf can escape.
 /// Returns false when any input was non-finite: `TaskEnv::step` then terminates the episode
 /// with cause "numerical".
@@ -112,6 +126,7 @@ pub fn write_observation(
     meas: &OnboardMeasurements,
     targets_xyz_m: &[[f64; 3]; 2],
     active: Target,
+    twist_turns: f64,
     ground: Option<&GroundMeasurements>,
 ) -> bool {
     let p = meas.position_xyz_m;
@@ -145,6 +160,7 @@ pub fn write_observation(
         t2[1] - p[1],
         t2[2] - p[2],
         f64::from(active.sign()),
+        twist_turns,
     ];
     let mut finite = true;
     let mut put = |i: usize, x: f64| {
@@ -161,9 +177,9 @@ pub fn write_observation(
         put(i, *x);
     }
     if let Some(g) = ground {
-        put(24, g.tether_length_m);
-        put(25, g.tether_speed_m_s);
-        put(26, g.spring_compression_m);
+        put(OBS_DIM_ONBOARD, g.tether_length_m);
+        put(OBS_DIM_ONBOARD + 1, g.tether_speed_m_s);
+        put(OBS_DIM_ONBOARD + 2, g.spring_compression_m);
     }
     finite
 }
@@ -240,6 +256,8 @@ mod tests {
         assert_eq!(dedup.len(), names.len(), "duplicate names");
         assert_eq!(names[IDX_TARGET_1], "target_1_rel_x");
         assert_eq!(names[IDX_ZONE], "active_zone");
+        assert_eq!(names[IDX_TWIST], "twist");
+        assert_eq!(names[OBS_DIM_ONBOARD], "tether_length");
     }
 
     #[test]
@@ -250,7 +268,7 @@ mod tests {
             ..Default::default()
         };
         let mut out = [0.0f32; MAX_OBS_DIM];
-        let finite = write_observation(&mut out, &meas, &TARGETS, Target::P2, None);
+        let finite = write_observation(&mut out, &meas, &TARGETS, Target::P2, 12.5, None);
         assert!(!finite);
         let (lo, hi) = (observation_low(false), observation_high(false));
         for i in 0..OBS_DIM_ONBOARD {
@@ -263,6 +281,7 @@ mod tests {
         assert_eq!(out[1], 200.0);
         assert_eq!(out[13], 60.0);
         assert_eq!(out[IDX_ZONE], -1.0);
+        assert_eq!(out[IDX_TWIST], MAX_OBSERVED_TWIST_TURNS);
     }
 
     #[test]
@@ -284,8 +303,10 @@ mod tests {
             &meas,
             &TARGETS,
             Target::P1,
+            -1.25,
             None
         ));
+        assert_eq!(out[IDX_TWIST], -1.25);
         let (back, zone) = measurements_from_observation(&out, &TARGETS);
         assert_eq!(zone, Target::P1);
         for i in 0..3 {

@@ -4,7 +4,7 @@
 use serde::Deserialize;
 use serde_json::{Map, Value};
 
-use super::params::{ActionMode, TaskParams, WindSpec};
+use super::params::{ActionMode, Envelope, TaskParams, WindSpec};
 use super::reward::RewardParams;
 use crate::error::ParamError;
 use crate::mission::MissionParams;
@@ -13,7 +13,7 @@ use crate::sim::PlantKind;
 use crate::wind::{PRESET_NAMES, WindParams};
 
 /// The keyword options of the environments.
-pub const TASK_OPTION_KEYS: [&str; 9] = [
+pub const TASK_OPTION_KEYS: [&str; 10] = [
     "action_mode",
     "plant",
     "wind",
@@ -23,6 +23,7 @@ pub const TASK_OPTION_KEYS: [&str; 9] = [
     "sensors",
     "params",
     "reward",
+    "envelope",
 ];
 
 /// The keyword options of `simulate()`: `sim` and `controller` are deep overrides of the
@@ -154,9 +155,12 @@ pub fn task_config(task_id: &str, options_json: &str) -> Result<TaskParams, Para
     if let Some(v) = opts.get("reward") {
         p.reward = deep_override::<RewardParams>("options.reward", &p.reward, v, "RewardParams")?;
     }
+    if let Some(v) = opts.get("envelope") {
+        p.envelope = deep_override::<Envelope>("options.envelope", &p.envelope, v, "Envelope")?;
+    }
     for (key, v) in &opts {
         match key.as_str() {
-            "params" | "reward" => {}
+            "params" | "reward" | "envelope" => {}
             "action_mode" => {
                 let allowed = format!("one of {:?}", ActionMode::NAMES);
                 p.action_mode = match as_str(key, v, &allowed)? {

@@ -309,6 +309,11 @@ pub struct Envelope {
     /// terminates at the first stalled sample. (default: 0.5: the reference controller brushes
     /// the stall for a few samples in strong downwind turns and recovers)
     pub max_stall_s: f64,
+    /// Largest |tether twist| (turns, [`crate::metrics::TwistCounter`]): reaching it terminates
+    /// with cause `"twist_limit"`; checked at every tick, on the slide too. (default: 2.5: the
+    /// reference stays within 1.35 turns over the 112 paper flights, a policy that circles at
+    /// 0.4 rad of bank reaches 2.5 turns in about 40 s; docs/model.md, "Tether twist")
+    pub max_twist_turns: f64,
 }
 
 impl Default for Envelope {
@@ -320,6 +325,7 @@ impl Default for Envelope {
             max_abs_pitch_rad: 75f64.to_radians(),
             min_airspeed_m_s: 5.0,
             max_stall_s: 0.5,
+            max_twist_turns: 2.5,
         }
     }
 }
@@ -347,7 +353,13 @@ impl Envelope {
             50.0,
             "m/s",
         )?;
-        check_range("envelope.max_stall_s", self.max_stall_s, 0.0, 60.0, "s")
+        check_range("envelope.max_stall_s", self.max_stall_s, 0.0, 60.0, "s")?;
+        check_positive(
+            "envelope.max_twist_turns",
+            self.max_twist_turns,
+            1.0e6,
+            "turns",
+        )
     }
 }
 

@@ -9,6 +9,7 @@
 //! tension       = -w_t * sum_k tension_k dt           tension at the ground station (N)
 //! tether_length = -w_l * sum_k max(0, L_k - D) dt     L: free tether length, D: |targets' centre| (m)
 //! bank          = -w_b * sum_k max(0, |phi_k| - phi_0) dt
+//! twist         = -w_tw * sum_k max(0, |n_k| - n_0) dt  n: tether twist (turns), n_0 its free allowance
 //! termination   = -w_end on the step that terminates (not on truncation)
 //! ```
 //!
@@ -17,7 +18,8 @@
 //!
 //! Bounded by construction: each tick's integrand is clipped to what a flight can produce
 //! ([`MAX_PROGRESS_SPEED_M_S`] dt of progress, [`MAX_ALTITUDE_ERROR_M`],
-//! [`MAX_TENSION_N`], [`MAX_EXCESS_LINE_M`]; the bank excess is at most pi), so that no step's
+//! [`MAX_TENSION_N`], [`MAX_EXCESS_LINE_M`], [`MAX_EXCESS_TWIST_TURNS`]; the bank excess is at
+//! most pi), so that no step's
 //! reward exceeds [`RewardParams::step_bound`] in magnitude, whatever the state does (a
 //! diverging simulation ends the episode as `numerical` on the tick it leaves the plausible
 //! state, `sim::Simulation::step`). No real flight comes near the clips.
@@ -36,6 +38,8 @@ pub const MAX_ALTITUDE_ERROR_M: f64 = 200.0;
 pub const MAX_TENSION_N: f64 = 1000.0;
 /// Largest excess free line counted (m): the observation's tether-length bound.
 pub const MAX_EXCESS_LINE_M: f64 = 200.0;
+/// Largest twist beyond the allowance counted (turns): the observation's twist bound.
+pub const MAX_EXCESS_TWIST_TURNS: f64 = super::observation::MAX_OBSERVED_TWIST_TURNS as f64;
 
 /// Reward weights; every term is documented in `docs/tasks.md`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -60,6 +64,14 @@ pub struct RewardParams {
     pub bank_per_rad_s: f64,
     /// Bank angle below which no bank penalty applies (rad). (default: 45 deg = 0.7854 rad)
     pub bank_threshold_rad: f64,
+    /// Tether-twist penalty (1/(turn s)): per turn of |twist| beyond `twist_free_turns`, per
+    /// second: a policy that circles pays more the longer it winds the line. (default: 1.0, the
+    /// issue-15 trial's 0.1 per 0.1 s step)
+    pub twist_per_turn_s: f64,
+    /// |Net twist| below which no twist penalty applies (turns). (default: 1.5: the reference's
+    /// transition loop winds about one turn and its eights cancel, so that it stays within 1.35
+    /// turns over the 112 paper flights and pays nothing; docs/model.md, "Tether twist")
+    pub twist_free_turns: f64,
     /// Penalty on the terminating step (crash, stall, tether limit, envelope, numerical).
     /// (default: 50)
     pub termination_penalty: f64,
@@ -75,6 +87,8 @@ impl Default for RewardParams {
             tether_length_per_m_s: 0.01,
             bank_per_rad_s: 0.5,
             bank_threshold_rad: 45f64.to_radians(),
+            twist_per_turn_s: 1.0,
+            twist_free_turns: 1.5,
             termination_penalty: 50.0,
         }
     }
@@ -91,6 +105,7 @@ impl RewardParams {
             + self.tension_per_n_s * MAX_TENSION_N * t
             + self.tether_length_per_m_s * MAX_EXCESS_LINE_M * t
             + self.bank_per_rad_s * std::f64::consts::PI * t
+            + self.twist_per_turn_s * MAX_EXCESS_TWIST_TURNS * t
             + self.termination_penalty
     }
 
@@ -102,6 +117,8 @@ impl RewardParams {
             ("tension_per_n_s", self.tension_per_n_s),
             ("tether_length_per_m_s", self.tether_length_per_m_s),
             ("bank_per_rad_s", self.bank_per_rad_s),
+            ("twist_per_turn_s", self.twist_per_turn_s),
+            ("twist_free_turns", self.twist_free_turns),
             ("termination_penalty", self.termination_penalty),
         ] {
             check_range(&format!("reward.{name}"), v, 0.0, 1.0e6, "")?;
@@ -117,13 +134,14 @@ impl RewardParams {
 }
 
 /// Names of the reward terms, in the order in which they are summed.
-pub const REWARD_TERM_NAMES: [&str; 7] = [
+pub const REWARD_TERM_NAMES: [&str; 8] = [
     "progress",
     "zone_bonus",
     "altitude",
     "tension",
     "tether_length",
     "bank",
+    "twist",
     "termination",
 ];
 
@@ -136,12 +154,13 @@ pub struct RewardTerms {
     pub tension: f64,
     pub tether_length: f64,
     pub bank: f64,
+    pub twist: f64,
     pub termination: f64,
 }
 
 impl RewardTerms {
     /// The terms in [`REWARD_TERM_NAMES`] order.
-    pub fn as_array(&self) -> [f64; 7] {
+    pub fn as_array(&self) -> [f64; 8] {
         [
             self.progress,
             self.zone_bonus,
@@ -149,12 +168,13 @@ impl RewardTerms {
             self.tension,
             self.tether_length,
             self.bank,
+            self.twist,
             self.termination,
         ]
     }
 
     /// (name, value) pairs in summation order.
-    pub fn named(&self) -> [(&'static str, f64); 7] {
+    pub fn named(&self) -> [(&'static str, f64); 8] {
         let v = self.as_array();
         std::array::from_fn(|i| (REWARD_TERM_NAMES[i], v[i]))
     }
@@ -175,6 +195,7 @@ impl RewardTerms {
             &mut self.tension,
             &mut self.tether_length,
             &mut self.bank,
+            &mut self.twist,
             &mut self.termination,
         ] {
             if !t.is_finite() {
@@ -199,6 +220,8 @@ pub(crate) struct RewardAccumulator {
     pub excess_line_m_s: f64,
     /// Integral of the bank excess (rad s).
     pub bank_excess_rad_s: f64,
+    /// Integral of the twist beyond the allowance (turn s).
+    pub twist_excess_turn_s: f64,
 }
 
 impl RewardAccumulator {
@@ -211,6 +234,7 @@ impl RewardAccumulator {
             tension: -w.tension_per_n_s * self.tension_n_s,
             tether_length: -w.tether_length_per_m_s * self.excess_line_m_s,
             bank: -w.bank_per_rad_s * self.bank_excess_rad_s,
+            twist: -w.twist_per_turn_s * self.twist_excess_turn_s,
             termination: if terminated {
                 -w.termination_penalty
             } else {
@@ -235,6 +259,7 @@ mod tests {
             tension_n_s: 10.0,
             excess_line_m_s: 4.0,
             bank_excess_rad_s: 0.1,
+            twist_excess_turn_s: 0.3,
         };
         let w = RewardParams::default();
         let t = acc.terms(&w, true);
@@ -244,6 +269,7 @@ mod tests {
         assert!((t.tension + 0.1).abs() < 1e-15);
         assert!((t.tether_length + 0.04).abs() < 1e-15);
         assert!((t.bank + 0.05).abs() < 1e-15);
+        assert!((t.twist + 0.3).abs() < 1e-15);
         assert_eq!(t.termination, -50.0);
         let by_name = t.named().iter().fold(0.0, |a, (_, v)| a + v);
         assert_eq!(by_name.to_bits(), t.total().to_bits());

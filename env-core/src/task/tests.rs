@@ -245,9 +245,14 @@ fn termination_causes_have_stable_names() {
         TerminationCause::TetherLimit,
         TerminationCause::Envelope,
         TerminationCause::Numerical,
+        TerminationCause::TwistLimit,
     ];
     let names: Vec<_> = all.iter().map(|c| c.name()).collect();
     assert_eq!(names, TerminationCause::NAMES);
+    // The batch's code is the index in NAMES.
+    for (i, c) in all.iter().enumerate() {
+        assert_eq!(TerminationCause::code(Some(*c)), i as i8);
+    }
 }
 
 #[test]
@@ -281,7 +286,8 @@ fn every_reward_lies_within_the_specs_bound() {
     // Random surfaces: crashes, stalls and tether snaps, every term at work.
     let p = task_config(FIGURE_EIGHT_ID, r#"{"action_mode": "surfaces"}"#).unwrap();
     let bound = TaskSpec::new(&p).unwrap().reward_bound;
-    assert!((bound - 62.357).abs() < 1e-3, "{bound}");
+    // 62.357 before the twist term, which adds 1 per turn s x 10 turns x 0.1 s.
+    assert!((bound - 63.357).abs() < 1e-3, "{bound}");
     let mut env = TaskEnv::new(&p, 0).unwrap();
     let mut rng = sim_rng(9);
     for episode in 0..4 {

@@ -45,8 +45,8 @@ class EpisodeLog:
 class Metric:
     """A per-episode metric as the statistics see it: its key (a flight metric of the core's,
     ``_core.FLIGHT_METRIC_NAMES``), its table header and unit, and which way is better
-    (``"lower"``, ``"higher"``, ``"one"`` for closest to 1, or None where no direction is
-    right, e.g. the cycle rate)."""
+    (``"lower"``, ``"higher"``, ``"one"`` for closest to 1, ``"zero"`` for closest to 0, or
+    None where no direction is right, e.g. the cycle rate)."""
 
     key: str
     name: str
@@ -65,6 +65,8 @@ class Metric:
             return x
         if self.better == "one":
             return -np.abs(x - 1.0)
+        if self.better == "zero":
+            return -np.abs(x)
         raise ValueError(f"metric {self.key!r} has no direction")
 
 
@@ -97,5 +99,9 @@ METRICS = (
     ),
     Metric("turn_point_spread_m", "turn-point spread", "spread m", "m", "{:.1f}", "lower"),
     Metric("crossings_per_cycle", "self-crossings per cycle", "X/cyc", "1", "{:.2f}", "one"),
+    Metric("twist_net_turns", "net tether twist", "twist turns", "turns", "{:+.2f}", "zero"),
+    Metric(
+        "twist_max_abs_turns", "largest |tether twist|", "|twist| max", "turns", "{:.2f}", "lower"
+    ),
 )
 METRICS_BY_KEY = {m.key: m for m in METRICS}

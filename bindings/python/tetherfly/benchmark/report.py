@@ -28,6 +28,8 @@ TABLE_METRICS = (
     "thrust_energy_per_cycle_j",
     "turn_point_spread_m",
     "crossings_per_cycle",
+    "twist_net_turns",
+    "twist_max_abs_turns",
 )
 #: The probabilities of improvement shown in the comparison tables.
 IMPROVEMENT_METRICS = (
@@ -37,6 +39,7 @@ IMPROVEMENT_METRICS = (
     "tension_p95_n",
     "thrust_energy_per_cycle_j",
     "crossings_per_cycle",
+    "twist_max_abs_turns",
 )
 
 
@@ -182,7 +185,7 @@ def _json_safe(x: Any) -> Any:
     return x
 
 
-#: The columns of the README's benchmark table (twist joins them once the core computes it).
+#: The columns of the README's benchmark table.
 README_METRICS = (
     "cycles_per_min",
     "altitude_rms_error_m",
@@ -190,6 +193,7 @@ README_METRICS = (
     "tension_p95_n",
     "tether_length_max_m",
     "crossings_per_cycle",
+    "twist_net_turns",
 )
 
 

@@ -25,9 +25,9 @@ from tetherfly.benchmark.seeds import held_out
 #: Semantic version of the protocol: the major version changes when a suite or a metric
 #: changes meaning, the minor one when one is added. The content hash in ``protocol_version()``
 #: changes with any edit of the suites, the metrics' version or the model whatever this says.
-PROTOCOL_SEMVER = "2.0.0"
+PROTOCOL_SEMVER = "2.1.0"
 #: Version of the metric definitions and of their aggregation rules (docs/benchmark.md).
-METRICS_VERSION = 3
+METRICS_VERSION = 4
 
 #: The tasks a suite runs on, by the name ``evaluate`` and the CLI take.
 TASKS = {"figure-eight": FIGURE_EIGHT_ID, "takeoff": TAKEOFF_FIGURE_EIGHT_ID}
