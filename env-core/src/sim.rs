@@ -172,11 +172,25 @@ pub struct Events {
     pub tether_limit_s: Option<f64>,
 }
 
+/// The time after `steps` steps of `dt_s` (s). When `dt_s` is the inverse of an integer rate
+/// (the default 1 ms is), `steps / rate`: the correctly rounded quotient, so that 3680 steps
+/// read 3.68 s exactly as printed (a running sum of 0.001 read 3.6799999999997057, and
+/// `steps * 0.001` misses the shortest decimal in about one case in eight).
+pub fn elapsed_s(steps: u64, dt_s: f64) -> f64 {
+    let rate_hz = (1.0 / dt_s).round();
+    if (rate_hz * dt_s - 1.0).abs() < 1e-12 {
+        steps as f64 / rate_hz
+    } else {
+        steps as f64 * dt_s
+    }
+}
+
 /// The simulated system.
 #[derive(Clone)]
 pub struct Simulation {
     p: SimParams,
-    t_s: f64,
+    /// Steps taken: the clock is [`elapsed_s`] of it, not a sum of `dt_s` (which drifts).
+    steps: u64,
     rng: SimRng,
     plant: Plant,
     gs: GroundStation,
@@ -197,7 +211,7 @@ pub struct Simulation {
 impl std::fmt::Debug for Simulation {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Simulation")
-            .field("t_s", &self.t_s)
+            .field("t_s", &self.time_s())
             .field("contact", &self.contact)
             .field("events", &self.events)
             .finish_non_exhaustive()
@@ -228,7 +242,7 @@ impl Simulation {
         )?;
         let mut sim = Self {
             p: params.clone(),
-            t_s: 0.0,
+            steps: 0,
             rng,
             plant,
             gs,
@@ -300,8 +314,9 @@ impl Simulation {
         &self.p
     }
 
+    /// Simulated time (s): `steps * dt_s`, from the integer step count ([`elapsed_s`]).
     pub fn time_s(&self) -> f64 {
-        self.t_s
+        elapsed_s(self.steps, self.p.dt_s)
     }
 
     pub fn contact(&self) -> Contact {
@@ -393,10 +408,10 @@ impl Simulation {
     /// Advances the whole system by one step `dt_s`.
     pub fn step(&mut self) -> Result<(), Error> {
         let dt = self.p.dt_s;
-        let t = self.t_s;
+        let t = self.time_s();
         if self.contact == Contact::Crashed {
             // The wreck stays where it is; time goes on so that callers can keep a fixed clock.
-            self.t_s += dt;
+            self.steps += 1;
             return Ok(());
         }
         let wind = self.wind.velocity_ned_m_s(t, self.altitude_m());
@@ -435,7 +450,7 @@ impl Simulation {
         }
         if self.contact == Contact::Flying {
             self.plant.integrate(&inputs, &wind, &loads, dt);
-            self.check_flight_events(t + dt);
+            self.check_flight_events(elapsed_s(self.steps + 1, dt));
         }
         if self.events.launch_s.is_none() && self.gs.launched() {
             self.events.launch_s = Some(t);
@@ -443,14 +458,14 @@ impl Simulation {
         if self.events.tether_limit_s.is_none()
             && self.gs.tether_out_m() >= self.p.tether.max_length_m
         {
-            self.events.tether_limit_s = Some(t + dt);
+            self.events.tether_limit_s = Some(elapsed_s(self.steps + 1, dt));
         }
         let airspeed = self.plant.airspeed_m_s(&wind);
         let altitude = self.altitude_m();
         self.wind.advance(t, dt, altitude, airspeed, &mut self.rng);
         self.last_tether = tether;
         self.last_wind_ned_m_s = wind;
-        self.t_s = t + dt;
+        self.steps += 1;
         self.check_finite()
     }
 
@@ -512,7 +527,7 @@ impl Simulation {
         } else {
             let finite = p.iter().chain(v.iter()).all(|x| x.is_finite());
             Err(Error::Diverged {
-                t_s: self.t_s,
+                t_s: self.time_s(),
                 what: format!(
                     "{} state (position {p} m, velocity {v} m/s)",
                     if finite { "implausible" } else { "non-finite" }

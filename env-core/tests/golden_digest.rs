@@ -34,6 +34,11 @@ const HISTORY: &[(u32, u64)] = &[
     // saturating on the motor), the ground-station law's thresholds, rates and reel-in speed,
     // the 0.1 kg carriage; the log law evaluated with one logarithm.
     (2, 0xe905_4d98_be3a_6850),
+    // 3: issue 16, the simulation's clock from the integer step count (steps / 1000 Hz) in
+    // place of a running sum of dt: the times the wind's gusts and turbulence, the launch and
+    // the events read move by ulps (a sum of 0.001 s had drifted to 3.6799999999997057 at
+    // 3.68 s), and the chaotic flight carries the ulps on.
+    (3, 0x191a_fe04_2334_0cd1),
 ];
 
 /// FNV-1a, 64 bit: tiny, stable and good enough to detect any change of the inputs.

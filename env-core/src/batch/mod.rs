@@ -130,6 +130,10 @@ pub enum BatchError {
     NoEpisode { index: usize, cause: String },
 }
 
+fn index_error(i: usize, n: usize) -> BatchError {
+    ParamError::new("index", i, format!("a sub-env index in [0, {n})")).into()
+}
+
 fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), BatchError> {
     if expected == got {
         Ok(())
@@ -548,24 +552,66 @@ impl BatchEnv {
             .is_some_and(|s| matches!(s.status, Status::NotReset | Status::ResetFailed))
     }
 
-    /// Every sub-env's snapshot ([`TaskEnv::snapshot`]): with the constructor arguments, what
-    /// a copy needs to continue the batch's seed sequences.
+    /// Every sub-env's state ([`TaskEnv::snapshot`]): with the constructor arguments, what a
+    /// copy needs to continue the batch (seed sequences, per-episode options, episodes).
     pub fn snapshots(&self) -> Vec<TaskEnvSnapshot> {
         self.slots.iter().map(|s| s.env.snapshot()).collect()
     }
 
-    /// Takes over the snapshots of [`BatchEnv::snapshots`], one per sub-env (each as
-    /// [`TaskEnv::restore`]: no episode until the next reset).
+    /// Takes over the states of [`BatchEnv::snapshots`], one per sub-env (each as
+    /// [`BatchEnv::restore_one`]); on an error, the sub-envs before the failing one are
+    /// restored.
     pub fn restore(&mut self, snapshots: &[TaskEnvSnapshot]) -> Result<(), BatchError> {
         check_len("snapshots", self.slots.len(), snapshots.len())?;
-        for (i, (slot, snap)) in self.slots.iter_mut().zip(snapshots).enumerate() {
-            slot.env
-                .restore(snap)
-                .map_err(|source| BatchError::Env { index: i, source })?;
-            slot.status = Status::NotReset;
-            slot.reset_error = None;
+        for (i, snap) in snapshots.iter().enumerate() {
+            self.restore_one(i, snap)?;
         }
         Ok(())
+    }
+
+    /// Sub-env `i`'s state ([`TaskEnv::snapshot`]).
+    pub fn snapshot_one(&self, i: usize) -> Result<TaskEnvSnapshot, BatchError> {
+        Ok(self.slot(i)?.env.snapshot())
+    }
+
+    /// Sets sub-env `i`'s state back ([`TaskEnv::restore`]: exact, refused for another
+    /// configuration); the sub-env then runs, has ended (NEXT_STEP resets it at its next
+    /// step) or has no episode, as the snapshot's.
+    pub fn restore_one(&mut self, i: usize, snapshot: &TaskEnvSnapshot) -> Result<(), BatchError> {
+        let slot = self.slot_mut(i)?;
+        slot.env
+            .restore(snapshot)
+            .map_err(|source| BatchError::Env { index: i, source })?;
+        slot.status = if !snapshot.has_episode() {
+            Status::NotReset
+        } else if slot.env.is_done() {
+            Status::Ended
+        } else {
+            Status::Running
+        };
+        slot.episode_return = slot.env.episode_return();
+        slot.reset_error = None;
+        slot.reset_failed_now = false;
+        Ok(())
+    }
+
+    /// Sets sub-env `i`'s per-episode options for its next resets, the autoresets included
+    /// ([`TaskEnv::set_episode_options`]).
+    pub fn set_episode_options(&mut self, i: usize, options_json: &str) -> Result<(), BatchError> {
+        self.slot_mut(i)?
+            .env
+            .set_episode_options(options_json)
+            .map_err(|source| BatchError::Env { index: i, source })
+    }
+
+    fn slot(&self, i: usize) -> Result<&Slot, BatchError> {
+        let n = self.slots.len();
+        self.slots.get(i).ok_or_else(|| index_error(i, n))
+    }
+
+    fn slot_mut(&mut self, i: usize) -> Result<&mut Slot, BatchError> {
+        let n = self.slots.len();
+        self.slots.get_mut(i).ok_or_else(|| index_error(i, n))
     }
 
     /// The summaries of the episodes that ended since the last call, sub-env by sub-env

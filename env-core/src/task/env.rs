@@ -1,10 +1,11 @@
 //! [`TaskEnv`]: one environment instance: its simulation, its RNGs and the task's state.
 
 use rand::{Rng, SeedableRng};
-use serde::{Deserialize, Serialize};
+use serde_json::Value;
 
 use super::action::{ActionValue, Command, check_action};
 use super::observation::{MAX_OBS_DIM, obs_dim, write_observation};
+use super::options::episode_config;
 use super::params::{TaskKind, TaskParams};
 use super::reward::{
     MAX_ALTITUDE_ERROR_M, MAX_EXCESS_LINE_M, MAX_PROGRESS_SPEED_M_S, MAX_TENSION_N,
@@ -28,22 +29,9 @@ pub const MAX_RESET_ATTEMPTS: u32 = 5;
 /// after this long (s); it does so in about 4 s in the paper's conditions.
 pub const MAX_TAKEOFF_S: f64 = 60.0;
 
-/// The state a copy of a [`TaskEnv`] takes over besides its parameters ([`TaskEnv::snapshot`]),
-/// in a serde form that pickles and unpickles across processes. `format` numbers the layout:
-/// a later format adds the episode in progress (an exact mid-episode copy) beside the seed
-/// sequence, and [`TaskEnv::restore`] refuses a format it does not know.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TaskEnvSnapshot {
-    pub format: u32,
-    /// The PCG64 seed sequence (its 128-bit state and increment).
-    pub seed_sequence: SimRng,
-}
+mod snapshot;
 
-impl TaskEnvSnapshot {
-    /// The format this version writes and reads.
-    pub const FORMAT: u32 = 1;
-}
+pub use snapshot::{EpisodeLog, TaskEnvSnapshot};
 
 /// What one step returns besides the observation (read with [`TaskEnv::observation`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -87,11 +75,15 @@ struct Episode {
     /// so that the episode, moved in and out of its slot at every step, stays small.
     recorder: Option<Box<Recorder>>,
     steps: u64,
+    /// The sum of the step rewards so far.
+    episode_return: f64,
     done: bool,
     start_t_s: f64,
     wind: WindParams,
     episode_seed: u64,
     sim_seed: u64,
+    /// What replays the episode bitwise (a serialised snapshot's episode).
+    log: EpisodeLog,
 }
 
 /// One environment: owns its simulation, its episode RNG and its seed sequence.
@@ -102,7 +94,16 @@ struct Episode {
 /// seeds the episode RNG, which draws the random wind and then the simulation's seed.
 #[derive(Debug, Clone)]
 pub struct TaskEnv {
+    /// The constructor's parameters, validated.
     params: TaskParams,
+    /// [`snapshot::fingerprint`] of `params`: a snapshot names the configuration it belongs to.
+    fingerprint: u64,
+    /// The per-episode options in effect for the next resets ([`TaskEnv::set_episode_options`];
+    /// an empty object: the constructor's parameters), and the parameters they give.
+    episode_options: Value,
+    next_params: TaskParams,
+    /// The parameters of the episode in progress (`params` until a reset with other options).
+    episode_params: TaskParams,
     /// The reference controller's pattern (`params.mission.controller.high`): the task's
     /// targets, switching rule and the tether-length penalty's reference distance.
     pattern: Pattern,
@@ -126,6 +127,10 @@ impl TaskEnv {
             max_steps: params.max_episode_steps(),
             dim: obs_dim(params.observe_ground_station),
             pattern: params.mission.controller.high.pattern(),
+            fingerprint: snapshot::fingerprint(&params),
+            episode_options: Value::Object(Default::default()),
+            next_params: params.clone(),
+            episode_params: params.clone(),
             params,
             seed_seq: SimRng::seed_from_u64(seed),
             obs: [0.0; MAX_OBS_DIM],
@@ -134,9 +139,54 @@ impl TaskEnv {
         })
     }
 
-    /// The validated parameters (with `mission.sim.plant` and `.sensors` set from the task's).
+    /// The constructor's parameters, validated (with `mission.sim.plant` and `.sensors` set
+    /// from the task's).
     pub fn params(&self) -> &TaskParams {
         &self.params
+    }
+
+    /// The parameters of the episode in progress: the constructor's with the per-episode
+    /// options of its reset ([`TaskEnv::set_episode_options`]).
+    pub fn episode_params(&self) -> &TaskParams {
+        &self.episode_params
+    }
+
+    /// The per-episode options in effect for the next resets (a JSON object; empty: none).
+    pub fn episode_options(&self) -> &Value {
+        &self.episode_options
+    }
+
+    /// Sets the per-episode options of the following resets (until set again): a JSON object
+    /// with the keys of [`super::EPISODE_OPTION_KEYS`] (`wind`, `sensors`, `params`), applied
+    /// to the constructor's parameters and validated as the constructor's options are
+    /// ([`episode_config`]: errors name the field); `{}` or `null` returns to the
+    /// constructor's. The episode in progress is not changed. On error nothing changes.
+    pub fn set_episode_options(&mut self, options_json: &str) -> Result<(), TaskError> {
+        let value: Value = serde_json::from_str(options_json).map_err(|e| {
+            ParamError::new(
+                "options",
+                format!("{options_json:?} ({e})"),
+                "a JSON object",
+            )
+        })?;
+        self.set_episode_options_value(value)
+    }
+
+    fn set_episode_options_value(&mut self, value: Value) -> Result<(), TaskError> {
+        let value = match value {
+            Value::Null => Value::Object(Default::default()),
+            v => v,
+        };
+        if value == self.episode_options {
+            return Ok(());
+        }
+        let params = match &value {
+            Value::Object(m) if m.is_empty() => self.params.clone(),
+            v => episode_config(&self.params, &v.to_string())?,
+        };
+        self.next_params = params;
+        self.episode_options = value;
+        Ok(())
     }
 
     pub fn obs_dim(&self) -> usize {
@@ -154,10 +204,18 @@ impl TaskEnv {
         if let Some(s) = seed {
             self.seed_seq = SimRng::seed_from_u64(s);
         }
-        // The recorder's storage is reused from episode to episode.
-        let mut recorder = self.episode.take().and_then(|e| e.recorder);
+        let log_start = self.seed_seq.clone();
+        if self.episode_params != self.next_params {
+            self.episode_params = self.next_params.clone();
+            self.pattern = self.episode_params.mission.controller.high.pattern();
+        }
+        // The recorder's and the action log's storage are reused from episode to episode.
+        let (mut recorder, mut actions) = match self.episode.take() {
+            Some(e) => (e.recorder, e.log.actions),
+            None => (None, Vec::new()),
+        };
         let mut last = String::new();
-        let attempts = match self.params.kind {
+        let attempts = match self.episode_params.kind {
             TaskKind::FigureEight => MAX_RESET_ATTEMPTS,
             // From standstill nothing can fail before the agent acts.
             TaskKind::TakeoffFigureEight => 1,
@@ -166,23 +224,34 @@ impl TaskEnv {
             let episode_seed: u64 = self.seed_seq.random();
             match self.start_episode(episode_seed)? {
                 Ok(mut ep) => {
+                    actions.clear();
+                    ep.log = EpisodeLog {
+                        seed_sequence: log_start,
+                        options: self.episode_options.clone(),
+                        actions,
+                    };
                     if self.recording {
-                        let mut rec = recorder
-                            .take()
-                            .unwrap_or_else(|| Box::new(Recorder::new(&self.params.mission)));
+                        let mut rec = recorder.take().unwrap_or_else(|| {
+                            Box::new(Recorder::new(&self.episode_params.mission))
+                        });
                         rec.clear();
                         rec.push(&Record::capture(ep.system.sim(), &self.guidance(&ep)));
                         ep.recorder = Some(rec);
                     }
                     // A take-off that ends in a non-finite state has failed above already.
-                    Self::write_obs(&mut self.obs[..self.dim], &self.params, &self.pattern, &ep);
+                    Self::write_obs(
+                        &mut self.obs[..self.dim],
+                        &self.episode_params,
+                        &self.pattern,
+                        &ep,
+                    );
                     self.episode = Some(ep);
                     return Ok(self.observation());
                 }
                 Err(cause) => last = cause,
             }
         }
-        let changes = self.params.mission_changes(6);
+        let changes = self.episode_params.mission_changes(6);
         if !changes.is_empty() {
             last.push_str(&format!(
                 "; the mission (the options' `params`) differs from the paper's in {}",
@@ -202,11 +271,11 @@ impl TaskEnv {
         let wind = self
             .params
             .wind
-            .draw(&mut rng, self.params.mission.sim.takeoff_course_rad)?;
+            .draw(&mut rng, self.episode_params.mission.sim.takeoff_course_rad)?;
         let sim_seed: u64 = rng.random();
-        let mut mission = self.params.mission.clone();
+        let mut mission = self.episode_params.mission.clone();
         mission.sim.wind = wind.clone();
-        let (mut system, low, handed_over, events) = match self.params.kind {
+        let (mut system, low, handed_over, events) = match self.episode_params.kind {
             TaskKind::TakeoffFigureEight => (
                 SampledSystem::new(Simulation::new(&mission.sim, sim_seed)?),
                 LowLevelController::new(&mission.controller.low)?,
@@ -220,7 +289,7 @@ impl TaskEnv {
                 }
             }
         };
-        let phase = self.params.kind.reset_phase();
+        let phase = self.episode_params.kind.reset_phase();
         let meas = system.measure();
         let truth = system.sim().true_measurements().position_xyz_m;
         // The target the reference controller chose at the switch (eq. 26), or the farthest.
@@ -236,12 +305,14 @@ impl TaskEnv {
             events,
             recorder: None,
             steps: 0,
+            episode_return: 0.0,
             done: false,
             start_t_s: system.sim().time_s(),
             system,
             wind,
             episode_seed,
             sim_seed,
+            log: EpisodeLog::default(),
         }))
     }
 
@@ -303,7 +374,10 @@ impl TaskEnv {
     /// The references (guidance) or inputs (surfaces) an action maps to, for inspection;
     /// the action is checked as [`TaskEnv::step`] checks it.
     pub fn command_of<T: ActionValue>(&self, action: &[T]) -> Result<Command, TaskError> {
-        Ok(Command::of_action(&self.params, &check_action(action)?))
+        Ok(Command::of_action(
+            &self.episode_params,
+            &check_action(action)?,
+        ))
     }
 
     /// Advances one decision period: `decision_period_s / 0.02` control ticks, at each of which
@@ -312,7 +386,8 @@ impl TaskEnv {
     /// checked by [`check_action`]: finite (else an error, before anything moves), clipped to
     /// [-1, 1].
     pub fn step<T: ActionValue>(&mut self, action: &[T]) -> Result<StepOutcome, TaskError> {
-        let command = self.command_of(action)?;
+        let checked = check_action(action)?;
+        let command = Command::of_action(&self.episode_params, &checked);
         let ticks = self.ticks_per_decision;
         let max_steps = self.max_steps;
         let Some(mut ep) = self.episode.take() else {
@@ -334,15 +409,22 @@ impl TaskEnv {
             }
         }
         ep.steps += 1;
+        ep.log.actions.push(checked);
         // The observation's signals go through the same finite check as the state's (the
         // ground station's are not checked by the tick).
-        if !Self::write_obs(&mut self.obs[..self.dim], &self.params, &self.pattern, &ep) {
+        if !Self::write_obs(
+            &mut self.obs[..self.dim],
+            &self.episode_params,
+            &self.pattern,
+            &ep,
+        ) {
             cause.get_or_insert(TerminationCause::Numerical);
         }
         let terminated = cause.is_some();
         let truncated = !terminated && ep.steps >= max_steps;
         ep.done = terminated || truncated;
-        let terms = acc.terms(&self.params.reward, terminated);
+        let terms = acc.terms(&self.episode_params.reward, terminated);
+        ep.episode_return += terms.total();
         let outcome = StepOutcome {
             reward: terms.total(),
             terms,
@@ -380,7 +462,7 @@ impl TaskEnv {
         let dt = CONTROL_PERIOD_S;
         let pos = truth.position_xyz_m;
         let contact = sim.contact();
-        let mission = &self.params.mission;
+        let mission = &self.episode_params.mission;
 
         // The task's phase and target: eq. 26 picks the farthest target at the safe altitude,
         // eq. 29 switches from then on. The phase changes are the episode's events.
@@ -423,7 +505,7 @@ impl TaskEnv {
             ep.target = target;
             ep.target_distance_m = self.pattern.horizontal_distance_m(target, pos);
         }
-        let w = &self.params.reward;
+        let w = &self.episode_params.reward;
         let z_ref = self.pattern.target_xyz_m(ep.target)[2];
         acc.altitude_error_m_s += (pos[2] - z_ref).abs().min(MAX_ALTITUDE_ERROR_M) * dt;
         acc.tension_n_s += sim.tether().tension_n.clamp(0.0, MAX_TENSION_N) * dt;
@@ -447,7 +529,7 @@ impl TaskEnv {
         }
         let stalled = contact == Contact::Flying && sim.plant().stalled();
         ep.stalled_s = if stalled { ep.stalled_s + dt } else { 0.0 };
-        let env = &self.params.envelope;
+        let env = &self.episode_params.envelope;
         // The stall's duration counts this tick: a single stalled sample lasts dt.
         if stalled && ep.stalled_s >= env.max_stall_s.max(dt) - 1e-9 {
             return Some(TerminationCause::Stall);
@@ -493,6 +575,11 @@ impl TaskEnv {
         self.episode.as_ref().map_or(0, |e| e.steps)
     }
 
+    /// The sum of this episode's rewards so far (0 before the first reset).
+    pub fn episode_return(&self) -> f64 {
+        self.episode.as_ref().map_or(0.0, |e| e.episode_return)
+    }
+
     /// Simulated time (s) since standstill; 0 before the first reset.
     pub fn time_s(&self) -> f64 {
         self.episode
@@ -529,34 +616,6 @@ impl TaskEnv {
     /// The seed sequence now: where the next seedless reset draws its episode seed.
     pub fn seed_sequence(&self) -> &SimRng {
         &self.seed_seq
-    }
-
-    /// What a copy takes over besides the parameters: today the seed sequence, so that the
-    /// copy's seedless resets draw the episodes this instance's would; not the episode in
-    /// progress (a copy starts without one: reset it).
-    pub fn snapshot(&self) -> TaskEnvSnapshot {
-        TaskEnvSnapshot {
-            format: TaskEnvSnapshot::FORMAT,
-            seed_sequence: self.seed_seq.clone(),
-        }
-    }
-
-    /// Takes over a [`TaskEnv::snapshot`] (of an instance with the same parameters, or
-    /// another): the episode in progress, if any, is dropped. A snapshot of another format is
-    /// refused by name.
-    pub fn restore(&mut self, snapshot: &TaskEnvSnapshot) -> Result<(), TaskError> {
-        if snapshot.format != TaskEnvSnapshot::FORMAT {
-            return Err(ParamError::new(
-                "snapshot.format",
-                snapshot.format,
-                format!("{} (this version's)", TaskEnvSnapshot::FORMAT),
-            )
-            .into());
-        }
-        self.seed_seq = snapshot.seed_sequence.clone();
-        self.episode = None;
-        self.obs = [0.0; MAX_OBS_DIM];
-        Ok(())
     }
 
     /// Records the flight metrics of every episode from the next reset on (off by default: it

@@ -36,12 +36,17 @@ pub use action::{
     ACTION_DIM, ActionValue, Command, action_names, check_action, normalized_to_range,
     range_to_normalized,
 };
-pub use env::{MAX_RESET_ATTEMPTS, MAX_TAKEOFF_S, StepOutcome, TaskEnv, TaskEnvSnapshot};
+pub use env::{
+    EpisodeLog, MAX_RESET_ATTEMPTS, MAX_TAKEOFF_S, StepOutcome, TaskEnv, TaskEnvSnapshot,
+};
 pub use observation::{
     IDX_TARGET_1, IDX_TARGET_2, IDX_ZONE, MAX_OBS_DIM, OBS_DIM_ONBOARD, OBS_DIM_WITH_GROUND,
     measurements_from_observation, obs_dim, observation_high, observation_low, observation_names,
 };
-pub use options::{MISSION_OPTION_KEYS, TASK_OPTION_KEYS, mission_config, task_config};
+pub use options::{
+    EPISODE_OPTION_KEYS, MISSION_OPTION_KEYS, TASK_OPTION_KEYS, episode_config, mission_config,
+    task_config,
+};
 pub use params::{
     ActionMode, Envelope, FIGURE_EIGHT_ID, GuidanceRanges, SurfaceRanges, TAKEOFF_FIGURE_EIGHT_ID,
     TASK_IDS, TaskKind, TaskParams, WindSpec,

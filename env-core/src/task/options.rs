@@ -147,14 +147,90 @@ fn plant_option(v: &Value) -> Result<PlantKind, ParamError> {
 pub fn task_config(task_id: &str, options_json: &str) -> Result<TaskParams, ParamError> {
     let mut p = TaskParams::for_id(task_id)?;
     let opts = parse_object(options_json)?;
-    // Nested overrides first, so that a flat option always wins.
+    apply_task_options(&mut p, &opts)?;
+    // The options call the task's `mission` `params`: errors name the user's fields.
+    p.checked().map_err(named_params)
+}
+
+/// The options a reset can change for its episode (the curricula's and domain randomisation's
+/// knobs); the other [`TASK_OPTION_KEYS`] change the spaces, the plant, the clock or the
+/// reward's bound, and are the constructor's.
+pub const EPISODE_OPTION_KEYS: [&str; 3] = ["wind", "sensors", "params"];
+
+/// The parameters of one episode: the validated constructor parameters `base` with the
+/// per-episode options of `options_json` (keys [`EPISODE_OPTION_KEYS`]) applied as the
+/// constructor applies them, validated by the same checks, and named the same way
+/// (`options.params.sim.aircraft.airframe.mass_kg`). A constructor-only option is refused by
+/// name, and so is a `params` override that would change what the task shows outside (its
+/// [`TaskSpec`](super::TaskSpec): the targets), since the spaces and the spec are fixed at construction.
+pub fn episode_config(base: &TaskParams, options_json: &str) -> Result<TaskParams, ParamError> {
+    let opts = parse_object(options_json)?;
+    for key in opts.keys() {
+        if EPISODE_OPTION_KEYS.contains(&key.as_str()) {
+            continue;
+        }
+        if TASK_OPTION_KEYS.contains(&key.as_str()) {
+            return Err(ParamError::new(
+                format!("options.{key}"),
+                "(a per-episode option)",
+                format!(
+                    "one of {EPISODE_OPTION_KEYS:?}: `{key}` cannot change per episode (it \
+                     changes the spaces, the plant, the clock or the reward's bound); give it \
+                     to the constructor"
+                ),
+            ));
+        }
+        return Err(unknown(key, &EPISODE_OPTION_KEYS));
+    }
+    let mut p = base.clone();
+    // Back to the form `task_config` starts from: the mission's own plant and sensors are the
+    // defaults until [`TaskParams::normalized`] copies the task's into them.
+    let defaults = MissionParams::default();
+    p.mission.sim.plant = defaults.sim.plant;
+    p.mission.sim.sensors = defaults.sim.sensors;
+    apply_task_options(&mut p, &opts)?;
+    let p = p.checked().map_err(named_params)?;
+    let high = (&base.mission.controller.high, &p.mission.controller.high);
+    for (name, a, b) in [
+        (
+            "target_1_xyz_m",
+            high.0.target_1_xyz_m,
+            high.1.target_1_xyz_m,
+        ),
+        (
+            "target_2_xyz_m",
+            high.0.target_2_xyz_m,
+            high.1.target_2_xyz_m,
+        ),
+    ] {
+        if a != b {
+            return Err(ParamError::new(
+                format!("options.params.controller.high.{name}"),
+                format!("{b:?}"),
+                format!(
+                    "the constructor's {a:?}: the targets are the task's spec \
+                     (`targets_xyz_m`), fixed at construction"
+                ),
+            ));
+        }
+    }
+    Ok(p)
+}
+
+fn named_params(e: ParamError) -> ParamError {
+    e.renamed_prefix("mission", "options.params")
+}
+
+/// Applies the keyword options `opts` to `p` (not validated): the nested overrides first, so
+/// that a flat option always wins.
+fn apply_task_options(p: &mut TaskParams, opts: &Map<String, Value>) -> Result<(), ParamError> {
     if let Some(v) = opts.get("params") {
         p.mission = deep_override("options.params", &p.mission, v, "MissionParams")?;
     }
     if let Some(v) = opts.get("reward") {
         p.reward = deep_override::<RewardParams>("options.reward", &p.reward, v, "RewardParams")?;
     }
-    for (key, v) in &opts {
+    for (key, v) in opts {
         match key.as_str() {
             "params" | "reward" => {}
             "action_mode" => {
@@ -188,9 +264,7 @@ pub fn task_config(task_id: &str, options_json: &str) -> Result<TaskParams, Para
             other => return Err(unknown(other, &TASK_OPTION_KEYS)),
         }
     }
-    // The options call the task's `mission` `params`: errors name the user's fields.
-    let named = |e: ParamError| e.renamed_prefix("mission", "options.params");
-    p.checked().map_err(named)
+    Ok(())
 }
 
 /// The paper's mission (`MissionParams::default()`) with the options of `simulate()` applied

@@ -251,7 +251,8 @@ fn termination_causes_have_stable_names() {
 }
 
 #[test]
-fn a_restored_snapshot_continues_the_seed_sequence_and_drops_the_episode() {
+fn a_restored_snapshot_continues_the_seed_sequence() {
+    // The episode in progress is restored too: env-core/tests/task_state.rs.
     let p = task_config(TAKEOFF_FIGURE_EIGHT_ID, r#"{"plant": "simplified"}"#).unwrap();
     let mut a = TaskEnv::new(&p, 5).unwrap();
     a.reset(None).unwrap();
@@ -261,19 +262,16 @@ fn a_restored_snapshot_continues_the_seed_sequence_and_drops_the_episode() {
     let mut b = TaskEnv::new(&p, 99).unwrap();
     b.reset(None).unwrap();
     b.restore(&serde_json::from_str(&json).unwrap()).unwrap();
-    assert!(
-        b.is_done() && b.telemetry().is_none(),
-        "no episode after a restore"
-    );
     for _ in 0..3 {
         let obs_a = a.reset(None).unwrap().to_vec();
         let obs_b = b.reset(None).unwrap().to_vec();
         assert_eq!(a.episode_seed(), b.episode_seed());
         assert_eq!(obs_a, obs_b);
     }
-    let other = TaskEnvSnapshot { format: 2, ..snap };
+    let mut other = snap;
+    other.format = 3;
     let e = b.restore(&other).unwrap_err();
-    assert!(e.to_string().contains("snapshot.format"), "{e}");
+    assert!(e.to_string().contains("state.format"), "{e}");
 }
 
 #[test]
