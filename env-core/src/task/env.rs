@@ -269,7 +269,7 @@ impl TaskEnv {
     fn start_episode(&self, episode_seed: u64) -> Result<Result<Episode, String>, TaskError> {
         let mut rng = SimRng::seed_from_u64(episode_seed);
         let wind = self
-            .params
+            .episode_params
             .wind
             .draw(&mut rng, self.episode_params.mission.sim.takeoff_course_rad)?;
         let sim_seed: u64 = rng.random();
