@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import tetherfly
-from tetherfly import ParameterError, TetherflyError
+from tetherfly import ParameterError
 
 QUICK = {"plant": "simplified", "episode_duration_s": 3.0}
 COPIES: dict[str, Callable[[Any], Any]] = {
@@ -67,18 +67,18 @@ def test_a_copy_between_episodes_draws_the_same_seeds(how: str) -> None:
 
 
 @pytest.mark.parametrize("how", list(COPIES))
-def test_a_vector_env_copy_continues_the_seed_streams_and_must_be_reset(how: str) -> None:
+def test_a_vector_env_copy_continues_every_sub_env_and_the_seed_streams(how: str) -> None:
     vec = gym.make_vec(
         tetherfly.FIGURE_EIGHT_ID, 3, vectorization_mode="vector_entry_point", **QUICK
     )
     vec.reset(seed=5)
     vec.step(np.zeros((3, 3), dtype=np.float32))
     twin = COPIES[how](vec)
-    with pytest.raises(TetherflyError, match=r"step\(\) before reset\(\)"):
-        twin.step(np.zeros((3, 3), dtype=np.float32))
+    actions = np.random.default_rng(0).uniform(-1, 1, (40, 3, 3)).astype(np.float32)
+    for a in actions:  # through the end of the episodes and the autoresets' seeds
+        for x, y in zip(vec.step(a)[:4], twin.step(a)[:4], strict=True):
+            np.testing.assert_array_equal(x, y)
     np.testing.assert_array_equal(vec.reset()[0], twin.reset()[0])
-    zeros = np.zeros((3, 3), dtype=np.float32)
-    np.testing.assert_array_equal(vec.step(zeros)[0], twin.step(zeros)[0])
 
 
 @pytest.mark.parametrize("seed", [0, 2**63, 2**64 - 1, np.uint64(2**64 - 1), np.int64(7)])

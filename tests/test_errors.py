@@ -76,10 +76,11 @@ def test_non_finite_action(bad: float) -> None:
         env.step(np.array([0.0, bad, 0.0], np.float32))
 
 
-def test_reset_options_are_rejected() -> None:
+def test_reset_options_that_cannot_change_per_episode_are_rejected() -> None:
+    # The per-episode ones: tests/test_episode_options_and_states.py.
     env = gym.make(tetherfly.FIGURE_EIGHT_ID, plant="simplified").unwrapped
-    with pytest.raises(ParameterError, match="wind"):
-        env.reset(seed=0, options={"wind": "calm"})
+    with pytest.raises(ParameterError, match="plant"):
+        env.reset(seed=0, options={"plant": "6dof"})
 
 
 def test_simulate_rejects_bad_input() -> None:

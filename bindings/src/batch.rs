@@ -24,7 +24,7 @@ use crate::convert::{
 };
 use crate::errors::{ParameterError, SimulationError, batch_err, guard, lock, param_err};
 use crate::policy::predict_with;
-use crate::task::render_state_dict;
+use crate::task::{TaskState, render_state_dict};
 
 /// The constructor arguments, kept for pickling.
 #[derive(Debug, Clone)]
@@ -488,17 +488,51 @@ impl BatchEnv {
         self.new_args()
     }
 
-    /// The sub-envs' snapshots (`task::TaskEnvSnapshot`, a JSON list): their seed sequences
-    /// now. A copy continues them; it has no episode until its next reset.
+    /// The sub-envs' states (`task::TaskEnvSnapshot`, a JSON list): seed sequences,
+    /// per-episode options, episodes (as their logs). A copy continues them exactly.
     fn __getstate__(&self) -> PyResult<String> {
         to_json(&self.batch()?.snapshots())
     }
 
     fn __setstate__(&self, py: Python<'_>, state: &str) -> PyResult<()> {
         let snapshots: Vec<TaskEnvSnapshot> = parse_json("BatchEnv snapshot", state)?;
-        self.batch()?
-            .restore(&snapshots)
-            .map_err(|e| batch_err(py, e))
+        let mut batch = self.batch()?;
+        let inner = &mut *batch;
+        guard(|| py.detach(|| inner.restore(&snapshots)).map_err(|e| batch_err(py, e)))
+    }
+
+    /// Sub-env `index`'s state (a `TaskState`, as `TaskEnv.get_state()`).
+    fn get_state(&self, py: Python<'_>, index: usize) -> PyResult<TaskState> {
+        let inner = self
+            .batch()?
+            .snapshot_one(index)
+            .map_err(|e| batch_err(py, e))?;
+        Ok(TaskState { inner })
+    }
+
+    /// Sets sub-env `index`'s state back (exact; refused as `TaskEnv.set_state` refuses);
+    /// the sub-env then runs, has ended (NEXT_STEP resets it at its next step) or has no
+    /// episode, as the state's. A state of any sub-env of the same configuration, or of a
+    /// `TaskEnv`, fits.
+    fn set_state(&self, py: Python<'_>, index: usize, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        let snapshot = TaskState::extract(state)?;
+        let mut batch = self.batch()?;
+        let inner = &mut *batch;
+        guard(|| {
+            py.detach(|| inner.restore_one(index, &snapshot))
+                .map_err(|e| batch_err(py, e))
+        })
+    }
+
+    /// Sets sub-env `index`'s per-episode options for its next resets, the autoresets
+    /// included (as `TaskEnv.set_episode_options`).
+    fn set_episode_options(&self, py: Python<'_>, index: usize, options_json: &str) -> PyResult<()> {
+        let mut batch = self.batch()?;
+        guard(|| {
+            batch
+                .set_episode_options(index, options_json)
+                .map_err(|e| batch_err(py, e))
+        })
     }
 
     fn __repr__(&self) -> String {

@@ -10,7 +10,7 @@ use tetherfly_core::controller::{Phase, Target};
 use tetherfly_core::sensors::SensorParams;
 use tetherfly_core::sim::PlantKind;
 use tetherfly_core::task::{
-    self, ActionMode, MISSION_OPTION_KEYS, POLICY_STATE_DIM, REWARD_TERM_NAMES, TASK_IDS,
+    self, ActionMode, EPISODE_OPTION_KEYS, MISSION_OPTION_KEYS, POLICY_STATE_DIM, REWARD_TERM_NAMES, TASK_IDS,
     TASK_OPTION_KEYS, TaskEnv as CoreTaskEnv, TaskEnvSnapshot, TaskParams, TaskSpec,
     TerminationCause,
 };
@@ -106,9 +106,88 @@ pub(crate) fn render_state_dict<'py>(
     Ok(d)
 }
 
+/// The state of a `TaskEnv` (`get_state()`), opaque: the core's `TaskEnvSnapshot` (its seed
+/// sequence, its per-episode options and the episode in progress). In process it holds a copy
+/// of the episode (`set_state` copies it back; `copy.deepcopy` keeps the copy); pickled, the
+/// episode's log (seed sequence, options, actions), which `set_state` replays bit for bit.
+#[pyclass(module = "tetherfly._core", frozen)]
+pub(crate) struct TaskState {
+    pub(crate) inner: TaskEnvSnapshot,
+}
+
+impl TaskState {
+    /// The core snapshot of `state`, which must be a `TaskState`; anything else is a
+    /// ParameterError naming what it got.
+    pub(crate) fn extract(state: &Bound<'_, PyAny>) -> PyResult<TaskEnvSnapshot> {
+        match state.cast::<TaskState>() {
+            Ok(s) => Ok(s.get().inner.clone()),
+            Err(_) => Err(crate::errors::ParameterError::new_err(format!(
+                "invalid parameter `state` = {}: allowed a state of get_state() \
+                 (tetherfly._core.TaskState)",
+                state.get_type().name()?
+            ))),
+        }
+    }
+}
+
+#[pymethods]
+impl TaskState {
+    /// A state from its serialised form (what pickling writes): `state_json` as
+    /// `__getstate__` returns it; a ParameterError if it is not one.
+    #[new]
+    fn new(state_json: &str) -> PyResult<Self> {
+        Ok(Self {
+            inner: parse_json("TaskState", state_json)?,
+        })
+    }
+
+    /// Whether the state has an episode (in progress or just ended).
+    #[getter]
+    fn has_episode(&self) -> bool {
+        self.inner.has_episode()
+    }
+
+    /// Decisions taken in the state's episode (0 without one).
+    #[getter]
+    fn steps(&self) -> usize {
+        self.inner.episode.as_ref().map_or(0, |e| e.actions.len())
+    }
+
+    /// Pickles as `TaskState(json)`: the seed sequence, the options and the episode's log.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        Ok((
+            slf.get_type().into_any(),
+            (to_json(&slf.get().inner)?,),
+        ))
+    }
+
+    /// The serialised form (JSON), as pickling writes it.
+    fn to_json(&self) -> PyResult<String> {
+        to_json(&self.inner)
+    }
+
+    fn __copy__(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+
+    /// In process: the same state, the episode's copy kept (a restore without replay).
+    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyAny>) -> Py<Self> {
+        // Frozen and immutable: sharing is copying.
+        slf
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "TaskState(has_episode={}, steps={})",
+            self.has_episode(),
+            self.steps()
+        )
+    }
+}
+
 /// One environment instance (its RNG and its simulation). Pickles as its constructor
-/// arguments and its snapshot (the seed sequence): a copy continues the original's seeds, and
-/// has no episode until its next reset.
+/// arguments and its state (`get_state()`): a copy continues the original exactly, mid-episode
+/// too; `copy.deepcopy` copies the episode without a replay.
 ///
 /// The core env sits behind a mutex taken without waiting (`errors::lock`): a call while
 /// another thread's call runs with the GIL released is a `TetherflyError` saying so.
@@ -257,16 +336,65 @@ impl TaskEnv {
         (self.config.clone(), self.seed)
     }
 
-    /// The snapshot (`task::TaskEnvSnapshot`, JSON): the seed sequence now.
+    /// The state (`task::TaskEnvSnapshot`, JSON: the episode as its log).
     fn __getstate__(&self) -> PyResult<String> {
         to_json(&self.env()?.snapshot())
     }
 
-    /// Takes over a snapshot of `__getstate__`: the seedless resets continue the original's
-    /// sequence.
-    fn __setstate__(&self, state: &str) -> PyResult<()> {
+    /// Takes over a state of `__getstate__` (the episode replayed).
+    fn __setstate__(&self, py: Python<'_>, state: &str) -> PyResult<()> {
         let snapshot: TaskEnvSnapshot = parse_json("TaskEnv snapshot", state)?;
-        self.env()?.restore(&snapshot).map_err(task_err)
+        let mut env = self.env()?;
+        let inner = &mut *env;
+        guard(|| py.detach(|| inner.restore(&snapshot)).map_err(task_err))
+    }
+
+    /// A copy continuing exactly where this one is (the episode copied, not replayed).
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let inner = self.env()?.clone();
+        Ok(Self {
+            inner: Mutex::new(inner),
+            params: self.params.clone(),
+            config: self.config.clone(),
+            seed: self.seed,
+        })
+    }
+
+    /// The state now: a `TaskState` that `set_state` sets back exactly (see `TaskState`).
+    fn get_state(&self) -> PyResult<TaskState> {
+        Ok(TaskState {
+            inner: self.env()?.snapshot(),
+        })
+    }
+
+    /// Sets a `get_state()` state back: what follows is bit for bit what followed it. A state
+    /// of another configuration, model version or format, or anything but a `TaskState`, is a
+    /// ParameterError (this env unchanged).
+    fn set_state(&self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        let snapshot = TaskState::extract(state)?;
+        let mut env = self.env()?;
+        let inner = &mut *env;
+        guard(|| py.detach(|| inner.restore(&snapshot)).map_err(task_err))
+    }
+
+    /// Sets the per-episode options of the next resets (until set again): a JSON object of
+    /// `EPISODE_OPTION_KEYS` (`{}`: the constructor's), validated as the constructor's
+    /// options (a ParameterError naming the field; an option that cannot change per episode
+    /// is refused by name). The episode in progress is not changed.
+    fn set_episode_options(&self, options_json: &str) -> PyResult<()> {
+        let mut env = self.env()?;
+        guard(|| env.set_episode_options(options_json).map_err(task_err))
+    }
+
+    /// The per-episode options in effect for the next resets (JSON).
+    fn episode_options(&self) -> PyResult<String> {
+        to_json(self.env()?.episode_options())
+    }
+
+    /// The parameters of the episode in progress (TaskParams JSON): `config()` with the
+    /// per-episode options of its reset.
+    fn episode_config(&self) -> PyResult<String> {
+        to_json(self.env()?.episode_params())
     }
 
     fn __repr__(&self) -> String {
@@ -301,8 +429,10 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(task_config, m)?)?;
     m.add_function(wrap_pyfunction!(task_spec, m)?)?;
     m.add_class::<TaskEnv>()?;
+    m.add_class::<TaskState>()?;
     m.add("TASK_IDS", TASK_IDS.to_vec())?;
     m.add("TASK_OPTION_KEYS", TASK_OPTION_KEYS.to_vec())?;
+    m.add("EPISODE_OPTION_KEYS", EPISODE_OPTION_KEYS.to_vec())?;
     m.add("MISSION_OPTION_KEYS", MISSION_OPTION_KEYS.to_vec())?;
     m.add("REWARD_TERM_NAMES", REWARD_TERM_NAMES.to_vec())?;
     m.add("TERMINATION_CAUSES", TerminationCause::NAMES.to_vec())?;

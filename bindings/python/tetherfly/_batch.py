@@ -14,13 +14,17 @@ without an episode (reported as ``reset_failed``); the next step redraws it firs
 
 from __future__ import annotations
 
+import copy
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from tetherfly import _core
-from tetherfly._config import SeedStreams
-from tetherfly._core import SimulationError, TetherflyError
+from tetherfly._config import SeedStreams, generator_from_state, generator_state, options_json
+from tetherfly._core import ParameterError, SimulationError, TetherflyError
+from tetherfly.render import PathTrace
 
 #: Resets tried with new seeds after an autoreset failed (each one is itself up to 5 core
 #: attempts): with the 30 % failure rate of a 8 m/s tail wind, all fail once in 10**4.
@@ -37,6 +41,85 @@ class ResetReport:
     failed: np.ndarray
     #: The core's message of each sub-env's first failure (None where nothing failed).
     errors: list[str | None] = field(default_factory=list)
+
+
+def per_env_options(options: Any, num_envs: int) -> list[str]:
+    """Per-episode options for each sub-env, as the core's JSON: ``options`` maps each key
+    (the single env's per-episode options) to one value for every sub-env, or to a list or
+    tuple of ``num_envs`` values, one per sub-env (None: the key unset there). No option
+    value is a list, so the two forms cannot be confused."""
+    if options is None:
+        return ["{}"] * num_envs
+    if not isinstance(options, Mapping):
+        raise ParameterError(
+            f"options: expected a dict of per-episode options or None, got {options!r}"
+        )
+    per_env: list[dict[str, Any]] = [{} for _ in range(num_envs)]
+    for key, value in options.items():
+        if isinstance(value, (list, tuple)):
+            if len(value) != num_envs:
+                raise ParameterError(
+                    f"options.{key}: expected one value or a list of {num_envs} (one per "
+                    f"sub-env), got a list of {len(value)}"
+                )
+            for i, v in enumerate(value):
+                per_env[i][key] = v
+        else:
+            for d in per_env:
+                d[key] = value
+    return [options_json(d) for d in per_env]
+
+
+def check_index(index: Any, num_envs: int) -> int:
+    """A sub-env index as an int in [0, num_envs); anything else a ParameterError."""
+    if isinstance(index, (bool, np.bool_)) or not isinstance(index, (int, np.integer)):
+        raise ParameterError(f"index: expected an int in [0, {num_envs}), got {index!r}")
+    if not 0 <= int(index) < num_envs:
+        raise ParameterError(f"index: expected an int in [0, {num_envs}), got {index}")
+    return int(index)
+
+
+@dataclass(frozen=True)
+class SubEnvState:
+    """The state of one sub-env of a native batch (the vector envs' ``get_state(i)``),
+    opaque to its user: the core's ``TaskState`` (seed sequence, per-episode options, the
+    episode), the generator of the sub-env's autoreset seeds, its next seed (drawn in advance)
+    and what the frames draw. Picklable; ``set_state(i, state)`` sets it back exactly."""
+
+    core: _core.TaskState
+    rng: dict[str, Any] | None
+    next_seed: int
+    path: PathTrace
+
+    @classmethod
+    def of(
+        cls, core: _core.BatchEnv, streams: SeedStreams, paths: list[PathTrace], index: Any
+    ) -> SubEnvState:
+        i = check_index(index, core.num_envs)
+        return cls(
+            core=core.get_state(i),
+            rng=generator_state(streams.rngs[i]),
+            next_seed=int(streams.next_seeds[i]),
+            path=copy.deepcopy(paths[i]),
+        )
+
+    @staticmethod
+    def check(state: Any) -> SubEnvState:
+        if not isinstance(state, SubEnvState):
+            raise ParameterError(
+                f"state: expected a SubEnvState of get_state(i), got {type(state).__name__}"
+            )
+        return state
+
+    def apply(
+        self, core: _core.BatchEnv, streams: SeedStreams, paths: list[PathTrace], index: Any
+    ) -> None:
+        i = check_index(index, core.num_envs)
+        # The core first: a refused state changes nothing.
+        core.set_state(i, self.core)
+        streams.rngs[i] = generator_from_state(self.rng)
+        streams.next_seeds[i] = self.next_seed
+        paths[i] = copy.deepcopy(self.path)
 
 
 class BatchStepper:
@@ -63,6 +146,12 @@ class BatchStepper:
         self.started = True
         self.pending &= ~(np.ones_like(self.pending) if mask is None else mask)
         self.pending_any = bool(self.pending.any())
+
+    def took_state(self, index: int, state: SubEnvState) -> None:
+        """Sub-env ``index`` took over ``state`` (``set_state``): its episode, if any."""
+        self.pending[index] = False
+        self.pending_any = bool(self.pending.any())
+        self.started = self.started or state.core.has_episode
 
     def step(self, actions: np.ndarray) -> ResetReport | None:
         """One step of every sub-env; the report of the autoresets that failed, if any."""

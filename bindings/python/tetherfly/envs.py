@@ -9,7 +9,10 @@ each environment in the ``TimeLimit`` of its own options.
 
 from __future__ import annotations
 
+import copy
 import json
+from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any, ClassVar, SupportsFloat
 
 import gymnasium as gym
@@ -24,6 +27,7 @@ from tetherfly._config import (
     draw_seed,
     generator_from_state,
     generator_state,
+    options_json,
     task_config,
     task_spec,
 )
@@ -31,15 +35,47 @@ from tetherfly._core import ParameterError
 from tetherfly.render import HumanWindow, PathTrace, Renderer
 
 __all__ = [
+    "EPISODE_OPTION_KEYS",
     "FIGURE_EIGHT_ID",
     "TAKEOFF_FIGURE_EIGHT_ID",
     "EnvFactory",
+    "EnvState",
     "FigureEightEnv",
     "TakeoffFigureEightEnv",
     "TetherflyEnv",
     "make_figure_eight",
     "make_takeoff_figure_eight",
 ]
+
+
+#: The options ``reset(options=...)`` takes (the core's ``EPISODE_OPTION_KEYS``).
+EPISODE_OPTION_KEYS: tuple[str, ...] = tuple(_core.EPISODE_OPTION_KEYS)
+
+
+def episode_options_json(options: Any, name: str = "options") -> str:
+    """Per-episode ``options`` (a mapping or None) as the JSON the core validates."""
+    if options is None:
+        return "{}"
+    if not isinstance(options, Mapping):
+        raise ParameterError(
+            f"{name}: expected a dict of per-episode options ({', '.join(EPISODE_OPTION_KEYS)}) "
+            f"or None, got {options!r} ({type(options).__name__})"
+        )
+    return options_json(options)
+
+
+@dataclass(frozen=True)
+class EnvState:
+    """The state of a :class:`TetherflyEnv` (``get_state()``), opaque to its user: the core's
+    ``TaskState`` (seed sequence, per-episode options, the episode in progress), the
+    generator of the seedless resets and what the frames draw. Picklable; ``set_state`` sets
+    it back exactly."""
+
+    core: _core.TaskState
+    np_random: dict[str, Any] | None
+    np_random_seed: int | None
+    phase: str | None
+    path: PathTrace
 
 
 class TetherflyEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -67,9 +103,16 @@ class TetherflyEnv(gym.Env[np.ndarray, np.ndarray]):
 
     Any other keyword is passed on to the core too, which rejects an unknown one by name.
 
-    Copies (``pickle``, ``copy.deepcopy``) continue the original: the same configuration, the
-    same ``np_random`` state (so seedless resets draw the same seeds) and, mid-episode, the same
-    episode, restored exactly by replaying its seed and actions in the copy.
+    Per-episode options: ``reset(options={"wind": ..., "sensors": ..., "params": ...})``
+    (:data:`EPISODE_OPTION_KEYS`) configure the episode that reset starts, on top of the
+    constructor's options, validated as those are (the core's checks; errors name the field);
+    a reset without options flies the constructor's configuration. The others (``plant``,
+    ``action_mode``, anything that changes the spaces, the clock or the reward's bound) are
+    refused by name. The hook for curricula and domain randomisation (docs/python.md).
+
+    States: ``get_state()`` returns an :class:`EnvState` that ``set_state(state)`` sets back
+    exactly (the continuation is bit for bit the original's); copies (``pickle``,
+    ``copy.deepcopy``) continue the original the same way, mid-episode too.
     """
 
     TASK_ID: ClassVar[str] = ""
@@ -142,8 +185,6 @@ class TetherflyEnv(gym.Env[np.ndarray, np.ndarray]):
         self._path = PathTrace()
         self._renderer: Renderer | None = None
         self._window: HumanWindow | None = None
-        # The current episode as (core seed, actions taken): what a copy replays.
-        self._episode: tuple[int, list[np.ndarray]] | None = None
         # The mission phase of the last step (drawn in the frames; None before the first step).
         self._phase: str | None = None
 
@@ -156,21 +197,17 @@ class TetherflyEnv(gym.Env[np.ndarray, np.ndarray]):
 
         ``seed`` (an int in [0, 2**64 - 1], else :class:`tetherfly.ParameterError`) seeds both
         ``self.np_random`` and the simulation's RNG; without it the simulation's seed is drawn
-        from ``self.np_random``, so that one seeded reset fixes every later episode. ``options``
-        is accepted for API compatibility and must be empty (the task is configured at
-        construction).
+        from ``self.np_random``, so that one seeded reset fixes every later episode.
+        ``options``: this episode's per-episode options (:data:`EPISODE_OPTION_KEYS`: ``wind``,
+        ``sensors``, ``params``, as the constructor's keywords), applied on top of the
+        constructor's; None or ``{}``: the constructor's configuration. Validated before
+        anything changes (:class:`tetherfly.ParameterError` naming the field).
         """
         seed = check_seed(seed)
+        self._core.set_episode_options(episode_options_json(options))
         super().reset(seed=seed)
-        if options:
-            raise ParameterError(
-                f"reset options: unknown key(s) {sorted(options)}; configure the task with "
-                "keyword options of gym.make instead"
-            )
         core_seed = seed if seed is not None else draw_seed(self.np_random)
-        self._episode = None
         obs = self._core.reset(core_seed)
-        self._episode = (core_seed, [])
         self._phase = None
         if self.render_mode is not None:
             self._path.record(self._core.render_state(), new_episode=True)
@@ -188,8 +225,6 @@ class TetherflyEnv(gym.Env[np.ndarray, np.ndarray]):
         behaviour, no error).
         """
         obs, reward, terminated, truncated, info = self._core.step(action)
-        if self._episode is not None:
-            self._episode[1].append(np.array(action, copy=True))
         self._phase = info["phase"]
         if self.render_mode is not None:
             self._path.record(self._core.render_state())
@@ -231,40 +266,45 @@ class TetherflyEnv(gym.Env[np.ndarray, np.ndarray]):
             self._window.close()
             self._window = None
 
-    # -- copies (pickle, deepcopy, SubprocVecEnv, multiprocessing) -----------------------------
+    # -- states and copies (pickle, deepcopy, SubprocVecEnv, multiprocessing) -----------------
+
+    def get_state(self) -> EnvState:
+        """The state now (:class:`EnvState`): ``set_state`` on this env, or on another of the
+        same configuration, continues from here bit for bit (observations, rewards, infos and
+        the seeds of the seedless resets). Cheap in process (a copy of the episode); pickled,
+        the episode is replayed from its log at ``set_state`` (docs/performance.md)."""
+        return EnvState(
+            core=self._core.get_state(),
+            np_random=generator_state(self._np_random),
+            np_random_seed=self._np_random_seed,
+            phase=self._phase,
+            path=copy.deepcopy(self._path),
+        )
+
+    def set_state(self, state: EnvState) -> None:
+        """Sets a :meth:`get_state` state back. Anything but an :class:`EnvState`, or a state
+        of another configuration or model version, raises :class:`tetherfly.ParameterError`
+        and leaves this env unchanged."""
+        if not isinstance(state, EnvState):
+            raise ParameterError(
+                f"state: expected an EnvState of get_state(), got {type(state).__name__}"
+            )
+        self._core.set_state(state.core)
+        self._np_random = generator_from_state(state.np_random)
+        self._np_random_seed = state.np_random_seed
+        self._phase = state.phase
+        self._path = copy.deepcopy(state.path)
 
     def __getstate__(self) -> dict[str, Any]:
-        # The core's episode state is not copied: the copy replays the episode's seed and
-        # actions, which the core's bitwise determinism turns into the same state.
-        episode = None
-        if self._episode is not None:
-            seed, actions = self._episode
-            episode = (seed, [a.copy() for a in actions])
         return {
             "render_mode": self.render_mode,
             "options": self.options,
-            "np_random": generator_state(self._np_random),
-            "np_random_seed": self._np_random_seed,
-            "episode": episode,
+            "state": self.get_state(),
         }
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         type(self).__init__(self, render_mode=state["render_mode"], **state["options"])
-        self._np_random = generator_from_state(state.get("np_random"))
-        self._np_random_seed = state.get("np_random_seed")
-        episode = state.get("episode")
-        if episode is not None:
-            self._replay(*episode)
-
-    def _replay(self, seed: int, actions: list[np.ndarray]) -> None:
-        self._core.reset(seed)
-        if self.render_mode is not None:
-            self._path.record(self._core.render_state(), new_episode=True)
-        for action in actions:
-            self._phase = self._core.step(action)[4]["phase"]
-            if self.render_mode is not None:
-                self._path.record(self._core.render_state())
-        self._episode = (seed, actions)
+        self.set_state(state["state"])
 
 
 def _json_object(text: str) -> dict[str, Any]:

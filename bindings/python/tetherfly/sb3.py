@@ -27,9 +27,15 @@ import gymnasium as gym
 import numpy as np
 
 from tetherfly import _core
-from tetherfly._batch import BatchStepper, as_actions, predict_reference
+from tetherfly._batch import (
+    BatchStepper,
+    SubEnvState,
+    as_actions,
+    predict_reference,
+)
 from tetherfly._config import SeedStreams, task_config, task_spec
 from tetherfly._core import ParameterError
+from tetherfly.envs import episode_options_json
 from tetherfly.render import HumanWindow, PathTrace, Renderer
 
 try:
@@ -51,7 +57,9 @@ class SubEnv:
     """Sub-env ``index`` of a :class:`TetherflySB3VecEnv`, as ``get_attr``, ``set_attr`` and
     ``env_method`` see it: the single environment's attributes (read-only ones as on
     ``gym.make``'s wrappers, ``set_attr`` of a new name on this sub-env only) and its methods
-    ``reset(seed=None, options=None)`` (this sub-env only), ``render()`` and ``close()``."""
+    ``reset(seed=None, options=None)`` (this sub-env only; ``options``: per-episode options,
+    which stay for its autoresets), ``get_state()``, ``set_state(state)``, ``render()`` and
+    ``close()``."""
 
     def __init__(self, venv: TetherflySB3VecEnv, index: int) -> None:
         self._venv = venv
@@ -93,13 +101,18 @@ class SubEnv:
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Resets this sub-env only (``seed`` as a single env's), as ``DummyVecEnv``'s
-        ``env_method("reset", indices=[i])`` resets sub-env i."""
-        if options:
-            raise ParameterError(
-                f"reset options: unknown key(s) {sorted(options)}; configure the task with "
-                "keyword options of make_vec_env"
-            )
+        ``env_method("reset", indices=[i])`` resets sub-env i; ``options`` (per-episode
+        options, None: the constructor's) configure this episode and its autoresets'."""
+        self._venv._set_options([options], [self._index])
         return self._venv._reset_one(self._index, seed), {}
+
+    def get_state(self) -> SubEnvState:
+        """This sub-env's state (``TetherflySB3VecEnv.get_state``)."""
+        return self._venv.get_state(self._index)
+
+    def set_state(self, state: SubEnvState) -> None:
+        """Sets this sub-env's state back (``TetherflySB3VecEnv.set_state``)."""
+        self._venv.set_state(self._index, state)
 
     def render(self) -> np.ndarray | None:
         """``rgb_array``: this sub-env's frame; ``human``: shows it in this sub-env's window
@@ -133,6 +146,16 @@ class TetherflySB3VecEnv(VecEnv):
     ``phase``, ``active_target``, ``active_zone``) and ``TimeLimit.truncated``; for a finished
     sub-env the info of its last step with ``terminal_observation``. After a failed autoreset
     also ``reset_redrawn``/``reset_failed``/``reset_error`` (see ``tetherfly.vector``).
+
+    Per-episode options: ``set_options(options)`` (SB3's API; a dict for every sub-env or a
+    list of one per sub-env, keys :data:`tetherfly.envs.EPISODE_OPTION_KEYS`) applies them
+    from each sub-env's next reset on, the autoresets included, until set again (None: the
+    constructor's). ``DummyVecEnv`` applies options at its next ``reset()`` only, and SB3's
+    algorithms call ``reset()`` once: here a curriculum's callback reaches every following
+    episode. Validated before anything changes (errors name the field).
+
+    States: ``get_state(i)`` / ``set_state(i, state)`` (also through ``env_method("get_state",
+    indices=[i])``) take and set back sub-env i exactly, as the Gymnasium vector env's.
     """
 
     #: The batch's attributes a :class:`SubEnv` shows as its own (``get_attr``).
@@ -179,6 +202,8 @@ class TetherflySB3VecEnv(VecEnv):
         self.action_names: list[str] = list(spec.action_names)
         self._streams = SeedStreams(self._core.num_envs)
         self._stepper = BatchStepper(self._core, self._streams)
+        # Validates per-episode options before any sub-env takes them (one env, no episode).
+        self._check = _core.TaskEnv(self.config_json, 0)
         self._render_mode = render_mode
         # VecEnv.__init__ reads render_mode through get_attr: the views must exist.
         self._sub_envs = [SubEnv(self, i) for i in range(self._core.num_envs)]
@@ -202,12 +227,8 @@ class TetherflySB3VecEnv(VecEnv):
     def reset(self) -> np.ndarray:
         """Resets every sub-env, with the seeds of ``seed()`` if it was called since the last
         reset (sub-env i: ``seed + i``; an int in [0, 2**64 - 1] each, else
-        :class:`tetherfly.ParameterError`), else each from its own generator."""
-        if any(self._options):
-            raise ParameterError(
-                "reset options are not accepted: configure the task with keyword options of "
-                "make_vec_env"
-            )
+        :class:`tetherfly.ParameterError`), else each from its own generator, and the
+        per-episode options of ``set_options``."""
         mask = np.ones(self.num_envs, dtype=np.bool_)
         self._stepper.reset(self._streams.seeds_for_reset(self._seeds, mask), None)
         self._reset_seeds()
@@ -215,6 +236,37 @@ class TetherflySB3VecEnv(VecEnv):
         self.reset_infos = [{} for _ in range(self.num_envs)]
         self._record_paths(mask)
         return self._core.obs.copy()
+
+    def set_options(self, options: list[dict[str, Any]] | dict[str, Any] | None = None) -> None:
+        """Per-episode options (the class doc) for every sub-env's next resets, autoresets
+        included: one dict (or None) for all, or a list of one per sub-env."""
+        if isinstance(options, list):
+            if len(options) != self.num_envs:
+                raise ParameterError(
+                    f"options: expected one dict or a list of {self.num_envs} (one per "
+                    f"sub-env), got a list of {len(options)}"
+                )
+            self._set_options(options, range(self.num_envs))
+        else:
+            self._set_options([options] * self.num_envs, range(self.num_envs))
+
+    def _set_options(self, options: Sequence[Any], indices: Sequence[int] | range) -> None:
+        # Each sub-env's options as the core's JSON, validated for all before any is set.
+        per_env = [episode_options_json(o) for o in options]
+        for o in per_env:
+            self._check.set_episode_options(o)
+        for i, o in zip(indices, per_env, strict=True):
+            self._core.set_episode_options(int(i), o)
+
+    def get_state(self, index: int) -> SubEnvState:
+        """Sub-env ``index``'s state: ``set_state`` continues from it bit for bit."""
+        return SubEnvState.of(self._core, self._streams, self._paths, index)
+
+    def set_state(self, index: int, state: SubEnvState) -> None:
+        """Sets sub-env ``index``'s state back (refused by name for another configuration, and
+        for anything but a ``get_state`` state; this env unchanged)."""
+        SubEnvState.check(state).apply(self._core, self._streams, self._paths, index)
+        self._stepper.took_state(index, state)
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = as_actions(actions)

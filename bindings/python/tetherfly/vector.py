@@ -25,7 +25,14 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from tetherfly import _core
-from tetherfly._batch import BatchStepper, ResetReport, as_actions, predict_reference
+from tetherfly._batch import (
+    BatchStepper,
+    ResetReport,
+    SubEnvState,
+    as_actions,
+    per_env_options,
+    predict_reference,
+)
 from tetherfly._config import (
     FIGURE_EIGHT_ID,
     TAKEOFF_FIGURE_EIGHT_ID,
@@ -72,8 +79,20 @@ class TetherflyGymVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     ``reset_failed`` (no episode: the next step tries again, and raises if that fails) and
     ``reset_error`` (the core's message). Returned arrays are fresh copies.
 
-    Copies (``pickle``, ``copy.deepcopy``) are fresh batches with the same configuration that
-    continue the seed sequences: reset them before stepping (a step first raises).
+    Per-episode options (the single env's, :data:`tetherfly.envs.EPISODE_OPTION_KEYS`):
+    ``reset(options={"wind": "front"})`` gives every reset sub-env that wind;
+    ``reset(options={"wind": ["calm", "front", None, ...]})`` (a list of ``num_envs``
+    values) gives sub-env i the i-th (None: the constructor's); with ``"reset_mask"`` only
+    the masked sub-envs are reset and configured. A sub-env's autoresets start their episodes
+    with the options of its last explicit reset, or of :meth:`set_episode_options`, which
+    sets them for the next resets without resetting (a curriculum's hook when the batch
+    autoresets). Validated by the core before anything changes (errors name the sub-env and
+    the field).
+
+    States: ``get_state(i)`` / ``set_state(i, state)`` take and set back sub-env i exactly
+    (a :class:`tetherfly._batch.SubEnvState`; any sub-env of a vector env of the same
+    configuration takes it). Copies (``pickle``, ``copy.deepcopy``) continue every sub-env
+    exactly, mid-episode too.
     """
 
     TASK_ID: ClassVar[str] = ""
@@ -136,6 +155,8 @@ class TetherflyGymVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._seeds = SeedStreams(self.num_envs)
         self._stepper = BatchStepper(self._core, self._seeds)
         self._paths = [PathTrace() for _ in range(self.num_envs)]
+        # Validates per-episode options before any sub-env takes them (one env, no episode).
+        self._check = _core.TaskEnv(self.config_json, 0)
 
     # -- Gymnasium API -------------------------------------------------------------------------
 
@@ -148,14 +169,11 @@ class TetherflyGymVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         """Resets every sub-env, or those in ``options["reset_mask"]`` (a bool array (N,), as
         ``SyncVectorEnv``; the way to reset in DISABLED mode). ``seed``: None, an int in
         [0, 2**64 - 1] (sub-env i gets ``seed + i`` modulo 2**64) or one such seed (or None)
-        per sub-env; anything else raises :class:`tetherfly.ParameterError`."""
+        per sub-env; anything else raises :class:`tetherfly.ParameterError`. The other
+        ``options`` are per-episode options (the class doc): one value for every reset
+        sub-env, or a list of ``num_envs`` values, one per sub-env."""
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
-        if options:
-            raise ParameterError(
-                f"reset options: unknown key(s) {sorted(options)}; only 'reset_mask' is "
-                "accepted (configure the task with keyword options of make_vec)"
-            )
         if mask is None:
             mask = np.ones(self.num_envs, dtype=np.bool_)
         elif not (
@@ -168,6 +186,8 @@ class TetherflyGymVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
                 f"expected options['reset_mask'] a bool array of shape ({self.num_envs},) with "
                 f"a True value, got {mask!r}"
             )
+        per_env = per_env_options(options, self.num_envs)
+        self._set_options(per_env, mask)
         seeds = self._seeds.seeds_for_reset(seed, mask)
         # The vector's own np_random follows an int seed (Gymnasium's rule); a list seeds the
         # sub-envs only, as in SyncVectorEnv.
@@ -240,6 +260,34 @@ class TetherflyGymVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             "_active_zone": mask.copy(),
         }
 
+    def set_episode_options(
+        self, options: dict[str, Any] | None, indices: int | list[int] | None = None
+    ) -> None:
+        """Sets the per-episode options of the sub-envs in ``indices`` (all if None) for their
+        next resets, the autoresets included, until set again (``None``: the constructor's);
+        the episodes in progress go on unchanged. ``options`` as :meth:`reset`'s (one value,
+        or a list of ``num_envs`` values)."""
+        mask = np.zeros(self.num_envs, dtype=np.bool_)
+        mask[np.arange(self.num_envs) if indices is None else indices] = True
+        self._set_options(per_env_options(options, self.num_envs), mask)
+
+    def _set_options(self, per_env: list[str], mask: np.ndarray) -> None:
+        # Validated by the core for every sub-env first: an error changes nothing.
+        for i in np.flatnonzero(mask):
+            self._check.set_episode_options(per_env[i])
+        for i in np.flatnonzero(mask):
+            self._core.set_episode_options(int(i), per_env[i])
+
+    def get_state(self, index: int) -> SubEnvState:
+        """Sub-env ``index``'s state: :meth:`set_state` continues from it bit for bit."""
+        return SubEnvState.of(self._core, self._seeds, self._paths, index)
+
+    def set_state(self, index: int, state: SubEnvState) -> None:
+        """Sets sub-env ``index``'s state back (refused by name for another configuration, and
+        for anything but a :meth:`get_state` state; this env unchanged)."""
+        SubEnvState.check(state).apply(self._core, self._seeds, self._paths, index)
+        self._stepper.took_state(index, state)
+
     def predict_reference(
         self,
         obs: np.ndarray,
@@ -277,20 +325,20 @@ class TetherflyGymVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         for i, path in enumerate(self._paths):
             path.record(self._core.render_state(i), new_episode=bool(reset[i]))
 
-    # -- copies: a fresh batch of the constructor arguments, with the seed sequences -----------
+    # -- copies: a batch of the constructor arguments taking over every sub-env's state -------
 
     def __getstate__(self) -> dict[str, Any]:
         return {
             "init": dict(self._init_args),
-            "streams": self._seeds,
+            "sub_envs": [self.get_state(i) for i in range(self.num_envs)],
             "np_random": generator_state(self._np_random),
             "np_random_seed": self._np_random_seed,
         }
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         type(self).__init__(self, **state["init"])
-        self._seeds = state["streams"]
-        self._stepper = BatchStepper(self._core, self._seeds)
+        for i, sub_env in enumerate(state["sub_envs"]):
+            self.set_state(i, sub_env)
         self._np_random = generator_from_state(state["np_random"])
         self._np_random_seed = state["np_random_seed"]
 
