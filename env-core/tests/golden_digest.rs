@@ -36,8 +36,11 @@ const HISTORY: &[(u32, u64)] = &[
     (2, 0xe905_4d98_be3a_6850),
     // 3: issue 15, tether twist in the tasks: the observation's `twist` component (index 24;
     // the ground station's signals move to 25-27), the reward's `twist` term and the
-    // `twist_limit` termination. The missions' numbers are unchanged.
-    (3, 0x9c76_a45e_450d_e07e),
+    // `twist_limit` termination; issue 16, the simulation's clock from the integer step count
+    // (steps / 1000 Hz) in place of a running sum of dt: the times the wind's gusts and
+    // turbulence, the launch and the events read move by ulps (a sum of 0.001 s had drifted to
+    // 3.6799999999997057 at 3.68 s), and the chaotic flight carries the ulps on.
+    (3, 0xbe39_cd8a_0e13_9466),
 ];
 
 /// FNV-1a, 64 bit: tiny, stable and good enough to detect any change of the inputs.
