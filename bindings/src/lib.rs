@@ -11,9 +11,11 @@
 //! - [`task`]: `task_config`, `task_spec`, `TaskEnv` and the task constants;
 //! - [`policy`]: the class `ReferencePolicy`;
 //! - [`mission`]: `mission_config`, `simulate` and the telemetry schema;
-//! - [`batch`]: `BatchEnv` (its outputs declared once in the core) and its episode log.
+//! - [`batch`]: `BatchEnv` (its outputs declared once in the core) and its episode log;
+//! - [`bench`]: `measure_overhead`, the task's and the batch's cost against the plant's.
 
 mod batch;
+mod bench;
 mod convert;
 mod errors;
 mod mission;
@@ -28,5 +30,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     task::register(m)?;
     m.add_class::<policy::ReferencePolicy>()?;
     mission::register(m)?;
+    bench::register(m)?;
     batch::register(m)
 }

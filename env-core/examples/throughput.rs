@@ -2,7 +2,7 @@
 //! flight: the paper's controller flies the mission in the front preset (Dryden turbulence and
 //! gusts) through the launch, the climb and the transition (untimed), then 60 s of the
 //! figure-of-eight are recorded and the plant alone replays their inputs, timed
-//! (`common/plant_cost.rs`): the default model (`rtf_6dof`), the simplified plant, and the 6-DOF
+//! (`tetherfly_core::bench::plant_cost`): the default model (`rtf_6dof`), the simplified plant, and the 6-DOF
 //! plant with each rung of the tether's fidelity ladder (`rtf_elastic`, `rtf_catenary`,
 //! `rtf_lumped<N>` for N segments over the full line). Each figure is followed by a `#` line
 //! with the flights' altitude range, so that a figure of a wreck cannot pass for flight.
@@ -12,9 +12,7 @@
 //!
 //! `cargo run --release -p tetherfly-core --example throughput`
 
-#[path = "common/plant_cost.rs"]
-mod plant_cost;
-
+use tetherfly_core::bench::plant_cost;
 use tetherfly_core::mission::MissionParams;
 use tetherfly_core::sim::{PlantKind, SimParams};
 use tetherfly_core::tether::TetherModel;

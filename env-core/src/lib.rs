@@ -13,6 +13,7 @@
 
 pub mod aircraft;
 pub mod batch;
+pub mod bench;
 pub mod controller;
 pub mod error;
 pub mod feasibility;

@@ -38,6 +38,7 @@ __all__ = [
     "task_spec",
     "mission_config",
     "simulate",
+    "measure_overhead",
     "TaskEnv",
     "ReferencePolicy",
     "BatchEnv",
@@ -113,6 +114,18 @@ def mission_config(options_json: str) -> str:
 def simulate(config_json: str, seed: int) -> dict[str, Any]:
     """The paper's mission in closed loop: columns (the telemetry signals, float64 (N,) or
     (N, 3)), phase_names, events, metrics."""
+
+def measure_overhead(
+    config_json: str,
+    episodes: int = 7,
+    batch_envs: list[int] = ...,
+    rounds: int = 5,
+    env_steps_per_round: int = 8192,
+) -> list[tuple[str, float]]:
+    """The task step's, the reset's and the batch's cost against the plant alone, measured in
+    one run (``tetherfly_core::bench``): ``[(name, value)]`` with ``task_over_plant``,
+    ``reset_over_plant``, ``batch_over_plant_2t`` (256 sub-envs), ``batch_scaling_2t_<n>``,
+    the rates and ``same_start_episodes``. ``batch_envs`` defaults to ``[64, 256]``."""
 
 @final
 class TaskEnv:

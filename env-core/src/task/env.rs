@@ -373,7 +373,13 @@ impl TaskEnv {
         }
         ep.meas = ep.system.measure();
         let sim = ep.system.sim();
-        let truth = sim.true_measurements();
+        // Ideal sensors measure the truth itself: not worth computing twice (the Euler angles'
+        // atan2 and asin).
+        let truth = if self.params.mission.sim.sensors.is_ideal() {
+            ep.meas
+        } else {
+            sim.true_measurements()
+        };
         if !truth.is_finite() || !ep.meas.is_finite() {
             return Some(TerminationCause::Numerical);
         }

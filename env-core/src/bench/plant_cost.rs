@@ -2,18 +2,19 @@
 //! recorded; the plant alone (aircraft, tether, ground station, wind) then replays them from the
 //! same state, timed. With ideal sensors nothing draws from the simulation's generator between
 //! the physics steps, so the replay is the flight itself, bitwise (checked: [`PlantRun`]'s
-//! `replayed_exactly`). Shared by the examples that compare a cost with the plant's.
+//! `replayed_exactly`). The reference of every cost ratio (`examples/throughput.rs`,
+//! `examples/overhead.rs`, `tetherfly bench`).
 
 use std::time::Instant;
 
-use tetherfly_core::Error;
-use tetherfly_core::measurements::ControlInputs;
-use tetherfly_core::mission::{ClosedLoop, MissionParams};
-use tetherfly_core::sim::{Contact, Simulation};
+use crate::Error;
+use crate::measurements::ControlInputs;
+use crate::mission::{ClosedLoop, MissionParams};
+use crate::sim::{Contact, Simulation};
 
 /// A recorded stretch of a closed-loop flight: the simulation at its start and the inputs held
 /// over each controller sample.
-#[derive(Clone)]
+#[derive(Debug, Clone)]
 pub struct Flight {
     pub start: Simulation,
     pub inputs: Vec<ControlInputs>,
@@ -49,8 +50,7 @@ pub fn record_flight(
         cl.sample()?;
     }
     let start = cl.sim().clone();
-    let steps_per_sample =
-        (tetherfly_core::controller::CONTROL_PERIOD_S / params.sim.dt_s).round() as u64;
+    let steps_per_sample = (crate::controller::CONTROL_PERIOD_S / params.sim.dt_s).round() as u64;
     let mut inputs = Vec::new();
     let mut range = [f64::INFINITY, f64::NEG_INFINITY];
     while cl.sim().time_s() < skip_s + seconds - 1e-9 {
@@ -71,14 +71,19 @@ pub fn record_flight(
 /// This thread's time on the CPU (s), from Linux's `/proc/thread-self/schedstat` (its first
 /// field, in ns); `None` elsewhere. On a shared machine the wall time also counts the time the
 /// thread waited for a core.
-fn thread_cpu_s() -> Option<f64> {
+pub fn thread_cpu_s() -> Option<f64> {
     let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
     let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
     Some(ns * 1e-9)
 }
 
 /// A timed replay of a flight by the plant alone.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlantRun {
+    /// Wall-clock seconds of the replay.
+    pub wall_s: f64,
+    /// Seconds on the CPU of the replay (`None` where the platform does not say).
+    pub cpu_s: Option<f64>,
     /// Simulated seconds per wall second.
     pub real_time_factor: f64,
     /// Simulated seconds per second on the CPU (`None` where the platform does not say).
@@ -109,6 +114,8 @@ pub fn time_plant(flight: &Flight) -> Result<PlantRun, Error> {
         .zip(b.position_xyz_m.iter().chain(&b.velocity_xyz_m_s))
         .all(|(x, y)| x.to_bits() == y.to_bits());
     Ok(PlantRun {
+        wall_s,
+        cpu_s,
         real_time_factor: flight.seconds() / wall_s,
         cpu_real_time_factor: cpu_s.filter(|s| *s > 0.0).map(|s| flight.seconds() / s),
         replayed_exactly,
