@@ -15,7 +15,10 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_bench_prints_a_row_per_path_and_the_memory_profile(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    args = "--sizes 3 --threads 1 --steps 12 --ppo-timesteps 0 --memory-steps 600"
+    args = (
+        "--sizes 3 --threads 1 --steps 12 --overhead-episodes 0 --ppo-timesteps 0 "
+        "--memory-steps 600"
+    )
     throughput.main(args.split())
     out = capsys.readouterr().out
     rows = [line.split() for line in out.splitlines() if line.strip().startswith("3 ")]
@@ -41,3 +44,24 @@ def test_the_env_share_run_uses_the_projects_ppo_settings() -> None:
     trained = zoo["tetherfly/FigureEight-v1"]
     for key, value in throughput.PPO_SETTINGS["baselines-ppo.yml"].items():
         assert trained[key] == value, key
+
+
+def test_the_overhead_ratios_are_measured_against_the_plant_in_one_run() -> None:
+    figures = throughput.overhead(episodes=1, rounds=1)
+    for name in ("task_over_plant", "reset_over_plant", "batch_over_plant_2t"):
+        # The task layer can only add to the plant's cost; a figure far from 1 is a defect of
+        # the measurement (a wreck, or another flight), not a fast task.
+        assert 0.5 < figures[name] < 20.0, (name, figures)
+    assert figures["same_start_episodes"] == 1.0
+    assert figures["batch_scaling_2t_64"] > 0.0
+
+
+def test_the_vector_ratio_reads_the_rows_from_64_envs() -> None:
+    rows = [
+        {"path": "gym-vector", "num_envs": 16, "ratio_to_core": 0.5},
+        {"path": "gym-vector", "num_envs": 64, "ratio_to_core": 0.97},
+        {"path": "gym-vector", "num_envs": 256, "ratio_to_core": 0.99},
+        {"path": "core", "num_envs": 256, "ratio_to_core": 1.0},
+    ]
+    assert throughput.vector_over_core_min(rows) == 0.97
+    assert throughput.vector_over_core_min(rows[:1]) is None

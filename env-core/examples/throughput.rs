@@ -2,9 +2,9 @@
 //! flight: the paper's controller flies the mission in the front preset (Dryden turbulence and
 //! gusts) through the launch, the climb and the transition (untimed), then 60 s of the
 //! figure-of-eight are recorded and the plant alone replays their inputs, timed
-//! (`tetherfly_core::bench::plant_cost`): the default model (`rtf_6dof`), the simplified plant, and the 6-DOF
-//! plant with each rung of the tether's fidelity ladder (`rtf_elastic`, `rtf_catenary`,
-//! `rtf_lumped<N>` for N segments over the full line). Each figure is followed by a `#` line
+//! (`tetherfly_core::bench::plant_cost`): the default model (`rtf_6dof`), the simplified plant,
+//! and the 6-DOF plant with each rung of the tether's fidelity ladder (`rtf_elastic`,
+//! `rtf_catenary`, `rtf_lumped<N>` for N segments over the full line). Each figure is followed by a `#` line
 //! with the flights' altitude range, so that a figure of a wreck cannot pass for flight.
 //!
 //! On a shared machine the wall time includes the time the thread waited for a core; a `#`

@@ -9,9 +9,13 @@ over the sub-envs) of ``tetherfly/FigureEight-v1`` (6-DOF, random wind, 0.1 s de
 - ``gym-sync``: gymnasium's ``SyncVectorEnv`` over ``gym.make`` single envs, for comparison;
 
 for N in {1, 16, 64, 256, 1024} sub-envs and 1 or 2 threads, with each Python path's ratio to
-the core. Actions are constant (level flight), so episodes rarely end: the figures are the
-stepping cost, resets excluded. Then short PPO runs on ``tetherfly.sb3.make_vec_env`` (8 envs)
-report the env's share of PPO's wall time, with SB3's default PPO settings and with the
+the core. First, the core's own ratios to the plant alone (``_core.measure_overhead``, the same
+figures as ``cargo run --release -p tetherfly-core --example overhead``): ``task_over_plant``,
+``reset_over_plant``, ``batch_over_plant_2t`` and the batch's 1 -> 2 thread scaling; the vector
+env's ratio to the core batch at 64 or more sub-envs follows the table
+(``vector_over_core_min``). The table's actions are constant (level flight), so episodes rarely
+end: its figures are the stepping cost, resets excluded. Then short PPO runs on
+``tetherfly.sb3.make_vec_env`` (8 envs) report the env's share of PPO's wall time, with SB3's default PPO settings and with the
 project's own (``baselines/hyperparams/ppo.yml``); ``--memory-steps`` steps the Gymnasium vector
 env with random actions (so with many resets) and reports its resident memory along the way.
 """
@@ -87,6 +91,23 @@ def _paths(n: int, threads: int, steps: int) -> dict[str, float]:
     for close in closers:
         close()
     return rates
+
+
+def overhead(episodes: int = 7, rounds: int = 5) -> dict[str, float]:
+    """The core's cost ratios to the plant alone, measured in one run on the default
+    ``tetherfly/FigureEight-v1`` (``tetherfly_core::bench``; names as the ``overhead`` example
+    prints them)."""
+    config = _core.task_config(FIGURE_EIGHT_ID, "{}")
+    return dict(_core.measure_overhead(config, episodes, [64, 256], rounds))
+
+
+def vector_over_core_min(rows: list[dict[str, Any]], min_envs: int = 64) -> float | None:
+    """The lowest ratio of the Gymnasium vector env to the core batch over the rows with at
+    least ``min_envs`` sub-envs (None without such rows)."""
+    ratios = [
+        r["ratio_to_core"] for r in rows if r["path"] == "gym-vector" and r["num_envs"] >= min_envs
+    ]
+    return min(ratios) if ratios else None
 
 
 def throughput(
@@ -239,6 +260,12 @@ def main(argv: list[str] | None = None) -> None:
         "--steps", type=_args.positive_int, default=STEPS_PER_CONFIG, help="env steps per row"
     )
     parser.add_argument(
+        "--overhead-episodes",
+        type=_args.non_negative_int,
+        default=7,
+        help="episodes of the task-over-plant ratios (each against the plant alone); 0 skips",
+    )
+    parser.add_argument(
         "--ppo-timesteps",
         type=_args.non_negative_int,
         default=16384,
@@ -258,13 +285,20 @@ def main(argv: list[str] | None = None) -> None:
     )
     args = parser.parse_args(argv)
 
+    if args.overhead_episodes > 0:
+        for name, value in overhead(args.overhead_episodes).items():
+            print(f"{name}: {value:.3f}", flush=True)
     print(f"{'N':>5} {'thr':>3} {'path':<11} {'steps/s':>10} {'RTF':>8} {'vs core':>8}")
-    for r in throughput(tuple(args.sizes), tuple(args.threads), args.steps):
+    rows = throughput(tuple(args.sizes), tuple(args.threads), args.steps)
+    for r in rows:
         print(
             f"{r['num_envs']:>5} {r['threads']:>3} {r['path']:<11} {r['steps_per_s']:>10.0f} "
             f"{r['real_time_factor']:>8.0f} {r['ratio_to_core']:>8.2f}",
             flush=True,
         )
+    vector = vector_over_core_min(rows)
+    if vector is not None:
+        print(f"vector_over_core_min: {vector:.3f}  (gym-vector over core, 64 or more envs)")
     if args.ppo_timesteps > 0:
         for name, settings in PPO_SETTINGS.items():
             try:

@@ -17,6 +17,9 @@ use crate::batch::{AutoresetMode, BatchBuffers, BatchEnv, BatchError, BatchOptio
 use crate::controller::HighLevelState;
 use crate::task::{ACTION_DIM, ReferencePolicy, TaskEnv, TaskError, TaskParams};
 
+/// Repetitions of each timed reset and of its plant reference (the fastest counts).
+const RESET_REPEATS: usize = 3;
+
 /// Errors of a benchmark run: those of the task, the batch or the mission it drives.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum BenchError {
@@ -69,9 +72,10 @@ pub struct EpisodeCost {
     pub plant_s: f64,
     /// Simulated seconds the reset flew (the FigureEight's reference take-off; 0 otherwise).
     pub reset_sim_s: f64,
-    /// Wall seconds of `TaskEnv::reset`.
+    /// Wall seconds of `TaskEnv::reset` (the fastest of a few identical ones).
     pub reset_s: f64,
-    /// Wall seconds of the plant alone over the take-off the reset flew.
+    /// Wall seconds of the plant alone over the take-off the reset flew (the fastest of a
+    /// few).
     pub reset_plant_s: f64,
     /// The reference's flight started bitwise where the episode did.
     pub same_start: bool,
@@ -241,9 +245,14 @@ fn episode_cost(
     policy: &ReferencePolicy,
     seed: u64,
 ) -> Result<EpisodeCost, BenchError> {
-    let started = Instant::now();
-    env.reset(Some(seed))?;
-    let reset_s = started.elapsed().as_secs_f64();
+    // A reset is short (about a millisecond): the least disturbed of a few identical ones
+    // (the same seed gives the same episode), as for its plant reference below.
+    let mut reset_s = f64::INFINITY;
+    for _ in 0..RESET_REPEATS {
+        let started = Instant::now();
+        env.reset(Some(seed))?;
+        reset_s = reset_s.min(started.elapsed().as_secs_f64());
+    }
     let start = env.simulation().cloned();
     let mut state = policy.initial_state(env.observation());
     let mut task_s = 0.0;
@@ -275,7 +284,11 @@ fn episode_cost(
     });
     let reset_plant_s = if start_s > 0.0 {
         let takeoff = plant_cost::record_flight(&mission, sim_seed, 0.0, start_s)?;
-        plant_cost::time_plant(&takeoff)?.wall_s
+        let mut best = f64::INFINITY;
+        for _ in 0..RESET_REPEATS {
+            best = best.min(plant_cost::time_plant(&takeoff)?.wall_s);
+        }
+        best
     } else {
         0.0
     };
@@ -335,3 +348,6 @@ fn batch_rates(
         steps_per_s,
     })
 }
+
+#[cfg(test)]
+mod tests;
