@@ -15,9 +15,10 @@ figures as ``cargo run --release -p tetherfly-core --example overhead``): ``task
 env's ratio to the core batch at 64 or more sub-envs follows the table
 (``vector_over_core_min``). The table's actions are constant (level flight), so episodes rarely
 end: its figures are the stepping cost, resets excluded. Then short PPO runs on
-``tetherfly.sb3.make_vec_env`` (8 envs) report the env's share of PPO's wall time, with SB3's default PPO settings and with the
-project's own (``baselines/hyperparams/ppo.yml``); ``--memory-steps`` steps the Gymnasium vector
-env with random actions (so with many resets) and reports its resident memory along the way.
+``tetherfly.sb3.make_vec_env`` (8 envs) report the env's share of PPO's wall time, with SB3's
+default PPO settings and with the project's own (``baselines/hyperparams/ppo.yml``);
+``--memory-steps`` steps the Gymnasium vector env with random actions (so with many resets) and
+reports its resident memory along the way.
 """
 
 from __future__ import annotations
