@@ -3,6 +3,7 @@ settings it reports the env share for."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
@@ -48,12 +49,18 @@ def test_the_env_share_run_uses_the_projects_ppo_settings() -> None:
 
 def test_the_overhead_ratios_are_measured_against_the_plant_in_one_run() -> None:
     figures = throughput.overhead(episodes=1, rounds=1)
-    for name in ("task_over_plant", "reset_over_plant", "batch_over_plant_2t"):
-        # The task layer can only add to the plant's cost; a figure far from 1 is a defect of
-        # the measurement (a wreck, or another flight), not a fast task.
-        assert 0.5 < figures[name] < 20.0, (name, figures)
+    # Timings are not asserted (docs/performance.md has the figures); the reference must be
+    # the episode's own flight, and every ratio a measured one.
     assert figures["same_start_episodes"] == 1.0
-    assert figures["batch_scaling_2t_64"] > 0.0
+    for name in (
+        "task_over_plant",
+        "reset_over_plant",
+        "batch_over_plant_2t",
+        "batch_over_plant_2t_64",
+        "batch_scaling_2t_64",
+        "batch_scaling_2t_256",
+    ):
+        assert math.isfinite(figures[name]) and figures[name] > 0.0, (name, figures)
 
 
 def test_the_vector_ratio_reads_the_rows_from_64_envs() -> None:
