@@ -323,3 +323,24 @@ def test_a_tampered_log_is_refused_and_changes_nothing() -> None:
     with pytest.raises(ParameterError, match=r"state\.episode"):
         env.unwrapped.set_state(tampered)
     assert env.unwrapped._core.get_state().steps == 1
+
+
+def test_info_time_does_not_drift() -> None:
+    # The clock is the integer step count / 1000 Hz: every time reads as its 1 ms decimal
+    # (a running sum read 3.6799999999997057 at 3.68 s), on the single and the vector paths.
+    env = gym.make(F8, wind="calm", episode_duration_s=30.0)
+    env.reset(seed=0)
+    vec = gym.make_vec(F8, 2, vectorization_mode="vector_entry_point", wind="calm")
+    vec.reset(seed=0)
+    zeros = np.zeros(3, np.float32)
+    start = None
+    for k in range(1, 120):
+        *_, terminated, truncated, info = env.step(zeros)
+        t = info["t_s"]
+        start = t - 0.1 if start is None else start
+        assert t == round(t, 3), t
+        assert round(t - start, 9) == round(0.1 * k, 9)
+        times = vec.step(np.zeros((2, 3), np.float32))[4]["t_s"]
+        assert all(x == round(x, 3) for x in times), times
+        if terminated or truncated:
+            break

@@ -16,6 +16,7 @@ __all__ = [
     "SimulationError",
     "TASK_IDS",
     "TASK_OPTION_KEYS",
+    "EPISODE_OPTION_KEYS",
     "MISSION_OPTION_KEYS",
     "REWARD_TERM_NAMES",
     "TERMINATION_CAUSES",
@@ -39,6 +40,7 @@ __all__ = [
     "mission_config",
     "simulate",
     "TaskEnv",
+    "TaskState",
     "ReferencePolicy",
     "BatchEnv",
 ]
@@ -47,6 +49,8 @@ __all__ = [
 TASK_IDS: list[str]
 #: The keyword options of the environments (``task_config``'s options).
 TASK_OPTION_KEYS: list[str]
+#: The options a reset can change for its episode (``TaskEnv.set_episode_options``).
+EPISODE_OPTION_KEYS: list[str]
 #: The keyword options of ``simulate()`` (``mission_config``'s options).
 MISSION_OPTION_KEYS: list[str]
 #: The reward terms, in summation order.
@@ -115,12 +119,31 @@ def simulate(config_json: str, seed: int) -> dict[str, Any]:
     (N, 3)), phase_names, events, metrics."""
 
 @final
+class TaskState:
+    """The state of a ``TaskEnv`` (``get_state()``), opaque: its seed sequence, per-episode
+    options and episode. In process a copy of the episode; pickled, its log (replayed bit for
+    bit by ``set_state``)."""
+
+    def __new__(cls, state_json: str) -> TaskState: ...
+    @property
+    def has_episode(self) -> bool:
+        """Whether the state has an episode (in progress or just ended)."""
+    @property
+    def steps(self) -> int:
+        """Decisions taken in the state's episode (0 without one)."""
+    def __reduce__(self) -> tuple[type[TaskState], tuple[str]]: ...
+    def to_json(self) -> str:
+        """The serialised form (JSON), as pickling writes it."""
+    def __copy__(self) -> TaskState: ...
+    def __deepcopy__(self, memo: Any, /) -> TaskState: ...
+
+@final
 class TaskEnv:
     """One environment instance (its RNG and its simulation).
 
-    Pickles as its constructor arguments and its snapshot (the seed sequence): a copy's
-    seedless resets continue the original's sequence; it has no episode until its next reset.
-    A call while another thread's call on the same env runs raises ``TetherflyError``.
+    Pickles as its constructor arguments and its state (``get_state()``): a copy continues
+    the original exactly, mid-episode too. A call while another thread's call on the same env
+    runs raises ``TetherflyError``.
     """
 
     def __new__(cls, config_json: str, seed: int) -> TaskEnv: ...
@@ -149,9 +172,23 @@ class TaskEnv:
         """The validated TaskParams JSON."""
     def __getnewargs__(self) -> tuple[str, int]: ...
     def __getstate__(self) -> str:
-        """The snapshot (JSON): the seed sequence now."""
+        """The state (JSON: the episode as its log)."""
     def __setstate__(self, state: str) -> None:
-        """Takes over a snapshot of ``__getstate__``."""
+        """Takes over a state of ``__getstate__`` (the episode replayed)."""
+    def __deepcopy__(self, memo: Any, /) -> TaskEnv:
+        """A copy continuing exactly where this one is (the episode copied)."""
+    def get_state(self) -> TaskState:
+        """The state now; ``set_state`` sets it back exactly."""
+    def set_state(self, state: TaskState) -> None:
+        """Sets a ``get_state()`` state back (ParameterError for another configuration, model
+        version or format, or anything but a ``TaskState``; this env unchanged)."""
+    def set_episode_options(self, options_json: str) -> None:
+        """Sets the per-episode options (JSON object of ``EPISODE_OPTION_KEYS``) of the next
+        resets, until set again; validated as the constructor's options."""
+    def episode_options(self) -> str:
+        """The per-episode options in effect for the next resets (JSON)."""
+    def episode_config(self) -> str:
+        """The parameters of the episode in progress (TaskParams JSON)."""
 
 @final
 class ReferencePolicy:
@@ -298,5 +335,12 @@ class BatchEnv:
         """The validated TaskParams JSON."""
     def __getnewargs__(self) -> tuple[str, int, int, int | None, str, int | None, bool]: ...
     def __getstate__(self) -> str:
-        """The sub-envs' snapshots (a JSON list): their seed sequences now."""
+        """The sub-envs' states (a JSON list): seed sequences, per-episode options, episodes."""
     def __setstate__(self, state: str) -> None: ...
+    def get_state(self, index: int) -> TaskState:
+        """Sub-env ``index``'s state (as ``TaskEnv.get_state()``)."""
+    def set_state(self, index: int, state: TaskState) -> None:
+        """Sets sub-env ``index``'s state back (exact; refused as ``TaskEnv.set_state``)."""
+    def set_episode_options(self, index: int, options_json: str) -> None:
+        """Sets sub-env ``index``'s per-episode options for its next resets, autoresets
+        included."""
