@@ -132,6 +132,39 @@ def test_fly_writes_a_replay_and_replay_rewrites_it(tmp_path: Path, capsys) -> N
 
 # -- in a real browser ---------------------------------------------------------------------------
 
+
+@pytest.fixture(scope="module")
+def lumped_flight() -> tetherfly.Trajectory:
+    return tetherfly.simulate(
+        duration_s=24.0, wind="calm", seed=0, sim={"tether": {"model": "lumped"}}
+    )
+
+
+def test_a_lumped_flight_records_its_nodes_in_the_trajectory_and_the_csv(
+    lumped_flight, tmp_path: Path
+) -> None:
+    nodes = lumped_flight.tether_nodes_xyz_m
+    n, k, _ = nodes.shape
+    assert n == len(lumped_flight) and k > 3
+    np.testing.assert_array_equal(nodes[:, 0], lumped_flight.pulley_xyz_m)  # the ground end
+    counts = np.isfinite(nodes).all(axis=2).sum(axis=1)
+    last = nodes[np.arange(n), counts - 1]
+    np.testing.assert_array_equal(last, lumped_flight.position_m)  # the aircraft
+    assert counts.min() < counts.max(), "the free line's node count follows its length"
+    # Sagging below the chord: the nodes are the line's, not a straight interpolation.
+    i = int(np.argmax(counts))
+    chord = np.linspace(nodes[i, 0], last[i], counts[i])
+    assert np.abs(nodes[i, : counts[i]] - chord).max() > 0.05
+    assert tetherfly.simulate(duration_s=1.0).tether_nodes_xyz_m is None  # the catenary rung
+    lumped_flight.to_csv(tmp_path / "trajectory.csv")
+    (again,) = replay.load(tmp_path)
+    np.testing.assert_array_equal(again.tether_nodes_xyz_m, nodes)  # NaN padding included
+    figure = replay.build_figure([again])
+    line = next(t for t in figure.frames[20].data if t.name == "tether (now)")
+    j = int(np.searchsorted(lumped_flight.t_s, 10.0, side="right")) - 1
+    assert len(line.x) == counts[j] + 1  # the nodes at that instant and the gap after them
+
+
 # Without chromium the browser tests skip locally; in CI (.ci/run installs Debian's chromium)
 # a missing browser is a failure.
 needs_chromium = pytest.mark.skipif(
@@ -233,6 +266,37 @@ def test_the_page_in_headless_chromium_draws_the_scene_and_animates(flight, tmp_
         assert active > 81, active  # past the 40 s frame (index 80)
         assert browser.errors() == [], browser.errors()
         assert browser.requests == [page.resolve().as_uri()]  # no network
+
+
+@needs_chromium
+def test_a_lumped_replay_draws_the_lines_nodes_in_headless_chromium(
+    lumped_flight, tmp_path
+) -> None:
+    episode = replay.from_trajectory(lumped_flight, "lumped")
+    page = replay.write_html([episode], tmp_path / "lumped.html")
+    nodes = lumped_flight.tether_nodes_xyz_m
+    j = int(np.searchsorted(lumped_flight.t_s, 20.0, side="right")) - 1
+    expected = nodes[j][np.isfinite(nodes[j]).all(axis=1)]
+    with Browser() as browser:
+        browser.open(page)
+        browser.evaluate(_READY)
+        drawn = browser.evaluate(
+            """(async () => {
+              const gd = document.querySelector('.plotly-graph-div');
+              await Plotly.animate(gd, ['20.00'], {frame: {duration: 0, redraw: true},
+                                                    mode: 'immediate', transition: {duration: 0}});
+              const line = gd._fullData.find(t => t.name === 'tether (now)');
+              return [Array.from(line.x), Array.from(line.y), Array.from(line.z)];
+            })()"""
+        )
+        # The frame's line is the record's nodes then (plotly's x is east, Y; y north, X).
+        xs, ys, zs = (np.asarray(v[:-1], dtype=np.float64) for v in drawn)
+        np.testing.assert_allclose(np.stack([ys, xs, zs], axis=1), expected, rtol=1e-9)
+        _settle(browser)
+        shot = _pixels(browser.screenshot(tmp_path / "lumped.png"))
+        assert _near(shot[:, : int(0.6 * shot.shape[1])], replay.LINE_COLOR, 30).sum() > 30
+        assert browser.errors() == [], browser.errors()
+        assert browser.requests == [page.resolve().as_uri()]
 
 
 @needs_chromium

@@ -498,7 +498,10 @@ impl BatchEnv {
         let snapshots: Vec<TaskEnvSnapshot> = parse_json("BatchEnv snapshot", state)?;
         let mut batch = self.batch()?;
         let inner = &mut *batch;
-        guard(|| py.detach(|| inner.restore(&snapshots)).map_err(|e| batch_err(py, e)))
+        guard(|| {
+            py.detach(|| inner.restore(&snapshots))
+                .map_err(|e| batch_err(py, e))
+        })
     }
 
     /// Sub-env `index`'s state (a `TaskState`, as `TaskEnv.get_state()`).
@@ -526,7 +529,12 @@ impl BatchEnv {
 
     /// Sets sub-env `index`'s per-episode options for its next resets, the autoresets
     /// included (as `TaskEnv.set_episode_options`).
-    fn set_episode_options(&self, py: Python<'_>, index: usize, options_json: &str) -> PyResult<()> {
+    fn set_episode_options(
+        &self,
+        py: Python<'_>,
+        index: usize,
+        options_json: &str,
+    ) -> PyResult<()> {
         let mut batch = self.batch()?;
         guard(|| {
             batch

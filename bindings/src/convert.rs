@@ -192,7 +192,7 @@ pub(crate) fn extract_actions(obj: &Bound<'_, PyAny>, shape: &[usize]) -> PyResu
 fn value<'py>(py: Python<'py>, s: &Signal, v: &[f64]) -> PyResult<Bound<'py, PyAny>> {
     Ok(match s.shape {
         Shape::Scalar => v[0].into_pyobject(py)?.into_any(),
-        Shape::Xyz => PyArray1::from_slice(py, v).into_any(),
+        Shape::Xyz | Shape::Points => PyArray1::from_slice(py, v).into_any(),
     })
 }
 
@@ -228,24 +228,29 @@ pub(crate) fn columns_dict<'py>(
     Ok(cols)
 }
 
-/// The telemetry schema as a list of dicts (name, unit, shape, kind, doc, components).
+/// A declared signal as a dict (name, unit, shape, kind, doc, components); the shape is
+/// `()`, `(3,)` or `("k", 3)` (a polyline of k points).
+pub(crate) fn signal_dict<'py>(py: Python<'py>, s: &Signal) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("name", s.name)?;
+    d.set_item("unit", s.unit)?;
+    let shape: Bound<'py, PyAny> = match s.shape {
+        Shape::Scalar => ().into_pyobject(py)?.into_any(),
+        Shape::Xyz => (3,).into_pyobject(py)?.into_any(),
+        Shape::Points => ("k", 3).into_pyobject(py)?.into_any(),
+    };
+    d.set_item("shape", shape)?;
+    d.set_item("kind", to_py(py, &s.kind)?)?;
+    d.set_item("doc", s.doc)?;
+    d.set_item("components", s.component_names())?;
+    Ok(d)
+}
+
+/// The telemetry schema as a list of dicts (`signal_dict`).
 pub(crate) fn signals_list<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
     let items = SIGNALS
         .iter()
-        .map(|s| {
-            let d = PyDict::new(py);
-            d.set_item("name", s.name)?;
-            d.set_item("unit", s.unit)?;
-            let shape: Vec<usize> = match s.shape {
-                Shape::Scalar => vec![],
-                Shape::Xyz => vec![3],
-            };
-            d.set_item("shape", pyo3::types::PyTuple::new(py, shape)?)?;
-            d.set_item("kind", to_py(py, &s.kind)?)?;
-            d.set_item("doc", s.doc)?;
-            d.set_item("components", s.component_names())?;
-            Ok(d)
-        })
+        .map(|s| signal_dict(py, s))
         .collect::<PyResult<Vec<_>>>()?;
     PyList::new(py, items)
 }

@@ -1,6 +1,7 @@
 //! The mission's bindings (`tetherfly_core::mission`, with its telemetry and metrics):
 //! `mission_config`, `simulate` and the schema constants.
 
+use numpy::PyArrayMethods;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::Value;
@@ -8,10 +9,10 @@ use tetherfly_core::controller::Phase;
 use tetherfly_core::metrics::FlightMetrics;
 use tetherfly_core::mission::{MissionParams, run_mission};
 use tetherfly_core::task;
-use tetherfly_core::telemetry::RENDER_SIGNALS;
+use tetherfly_core::telemetry::{LINE_SIGNAL, RENDER_SIGNALS, line_columns};
 
 use crate::convert::{
-    columns_dict, json_to_py, parse_json, seed_arg, signals_list, to_json, to_py,
+    columns_dict, json_to_py, parse_json, seed_arg, signal_dict, signals_list, to_json, to_py,
 };
 use crate::errors::{SimulationError, core_err, guard, param_err};
 
@@ -44,6 +45,15 @@ fn simulate<'py>(
     })?;
     let out = PyDict::new(py);
     out.set_item("columns", columns_dict(py, &log.records)?)?;
+    // The lumped line's polylines (N, k, 3), NaN-padded; None for the quasi-static rungs.
+    if log.lines.is_empty() {
+        out.set_item(LINE_SIGNAL.name, py.None())?;
+    } else {
+        let (k, values) = line_columns(&log.lines);
+        let n = log.lines.len();
+        let lines = numpy::PyArray1::from_vec(py, values).reshape([n, k, 3])?;
+        out.set_item(LINE_SIGNAL.name, lines)?;
+    }
     out.set_item("phase_names", Phase::ALL.map(Phase::name).to_vec())?;
     // Events flattened: the plant's, then the controller's.
     let mut events = serde_json::to_value(log.events.plant)
@@ -78,6 +88,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(mission_config, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add("TELEMETRY_SIGNALS", signals_list(py)?)?;
+    m.add("LINE_SIGNAL", signal_dict(py, &LINE_SIGNAL)?)?;
     m.add("RENDER_SIGNALS", RENDER_SIGNALS.to_vec())?;
     m.add("FLIGHT_METRIC_NAMES", metric_names()?)?;
     m.add("MODEL_VERSION", tetherfly_core::MODEL_VERSION)?;

@@ -10,9 +10,9 @@ use tetherfly_core::controller::{Phase, Target};
 use tetherfly_core::sensors::SensorParams;
 use tetherfly_core::sim::PlantKind;
 use tetherfly_core::task::{
-    self, ActionMode, EPISODE_OPTION_KEYS, MISSION_OPTION_KEYS, POLICY_STATE_DIM, REWARD_TERM_NAMES, TASK_IDS,
-    TASK_OPTION_KEYS, TaskEnv as CoreTaskEnv, TaskEnvSnapshot, TaskParams, TaskSpec,
-    TerminationCause,
+    self, ActionMode, EPISODE_OPTION_KEYS, MISSION_OPTION_KEYS, POLICY_STATE_DIM,
+    REWARD_TERM_NAMES, TASK_IDS, TASK_OPTION_KEYS, TaskEnv as CoreTaskEnv, TaskEnvSnapshot,
+    TaskParams, TaskSpec, TerminationCause,
 };
 use tetherfly_core::telemetry::RENDER_SIGNALS;
 use tetherfly_core::tether::TetherParams;
@@ -155,10 +155,7 @@ impl TaskState {
 
     /// Pickles as `TaskState(json)`: the seed sequence, the options and the episode's log.
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
-        Ok((
-            slf.get_type().into_any(),
-            (to_json(&slf.get().inner)?,),
-        ))
+        Ok((slf.get_type().into_any(), (to_json(&slf.get().inner)?,)))
     }
 
     /// The serialised form (JSON), as pickling writes it.

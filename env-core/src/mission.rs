@@ -8,7 +8,8 @@ use crate::controller::{
 use crate::error::{Error, ParamError, check_range};
 use crate::measurements::{ControlInputs, OnboardMeasurements};
 use crate::sim::{Contact, Events, SimParams, Simulation};
-use crate::telemetry::{Guidance, Record};
+use crate::telemetry::{Guidance, Record, line_points};
+use crate::tether::TetherModel;
 use serde::{Deserialize, Serialize};
 
 /// A mission: the system, the controller and how long to fly.
@@ -65,6 +66,10 @@ pub struct MissionEvents {
 pub struct MissionLog {
     /// Every declared signal ([`crate::telemetry::SIGNALS`]) at 50 Hz, from t = 0.
     pub records: Vec<Record>,
+    /// The line at each record ([`crate::telemetry::LINE_SIGNAL`]) when the tether is the
+    /// lumped line; empty otherwise.
+    #[serde(default)]
+    pub lines: Vec<Vec<[f64; 3]>>,
     pub events: MissionEvents,
     pub params: MissionParams,
     pub seed: u64,
@@ -210,16 +215,25 @@ pub fn run_mission(params: &MissionParams, seed: u64) -> Result<MissionLog, Erro
     let mut cl = ClosedLoop::new(params, seed)?;
     let samples = (params.duration_s / CONTROL_PERIOD_S).round() as usize;
     let mut records = Vec::with_capacity(samples + 1);
-    records.push(cl.record());
+    let lumped = params.sim.tether.model == TetherModel::Lumped;
+    let mut lines = Vec::new();
+    let mut record = |cl: &ClosedLoop| {
+        records.push(cl.record());
+        if lumped {
+            lines.push(line_points(cl.sim()));
+        }
+    };
+    record(&cl);
     for _ in 0..samples {
         cl.sample()?;
-        records.push(cl.record());
+        record(&cl);
         if cl.sim().contact() == Contact::Crashed {
             break;
         }
     }
     Ok(MissionLog {
         records,
+        lines,
         events: *cl.events(),
         params: params.clone(),
         seed,

@@ -7,7 +7,10 @@
 //! - [`SIGNALS`], the schema itself (name, unit, shape, kind, doc), which the Python bindings
 //!   export as `_core.TELEMETRY_SIGNALS` and from which `tetherfly.simulate` builds its
 //!   `Trajectory` columns, units and CSV header;
-//! - [`RENDER_SIGNALS`], the subset a viewer draws (`render_state()`).
+//! - [`RENDER_SIGNALS`], the subset a viewer draws (`render_state()`);
+//! - [`LINE_SIGNAL`], the line's polyline ([`Shape::Points`]: a point count that varies from
+//!   sample to sample, so it is not a [`Record`] field): what a mission log records beside its
+//!   records when the tether is the lumped line ([`line_points`], [`line_columns`]).
 //!
 //! Frames: vectors are in the paper's (X, Y, Z) frame, Z the altitude ([`crate::frames`]); a
 //! vector signal is named `<stem>_xyz_<unit>` and its components `<stem>_x_<unit>`, ...
@@ -37,20 +40,23 @@ pub enum Kind {
     Target,
 }
 
-/// Scalar, or a 3-vector in the paper's (X, Y, Z) frame.
+/// Scalar, a 3-vector in the paper's (X, Y, Z) frame, or a polyline of such points whose
+/// count varies from sample to sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Shape {
     Scalar,
     Xyz,
+    /// (k, 3) per sample, k varying; columns pad the shorter samples with NaN points.
+    Points,
 }
 
 impl Shape {
-    /// Values per sample.
+    /// Values per sample (per point for [`Shape::Points`]).
     pub const fn width(self) -> usize {
         match self {
             Shape::Scalar => 1,
-            Shape::Xyz => 3,
+            Shape::Xyz | Shape::Points => 3,
         }
     }
 }
@@ -73,7 +79,7 @@ impl Signal {
     pub fn component_names(&self) -> Vec<String> {
         match self.shape {
             Shape::Scalar => vec![self.name.to_owned()],
-            Shape::Xyz => ["x", "y", "z"]
+            Shape::Xyz | Shape::Points => ["x", "y", "z"]
                 .iter()
                 .map(|axis| self.name.replacen("_xyz", &format!("_{axis}"), 1))
                 .collect(),
@@ -308,6 +314,36 @@ pub const RENDER_SIGNALS: [&str; 10] = [
     "wind_xyz_m_s",
 ];
 
+/// The line from the slide pulley to the aircraft, ground end first: the pulley, the lumped
+/// line's nodes, the aircraft ([`Simulation::tether_points_xyz_m`]); a mission log records it
+/// when the tether is the lumped line (the quasi-static rungs' line is the straight chord from
+/// `pulley_xyz_m` to `position_xyz_m`). Not a [`Record`] field: its point count follows the
+/// free length.
+pub const LINE_SIGNAL: Signal = Signal {
+    name: "tether_nodes_xyz_m",
+    unit: "m",
+    shape: Shape::Points,
+    kind: Kind::Float,
+    doc: "The line from the slide pulley to the aircraft through the lumped line's nodes.",
+};
+
+/// [`LINE_SIGNAL`] of `sim` now.
+pub fn line_points(sim: &Simulation) -> Vec<[f64; 3]> {
+    sim.tether_points_xyz_m()
+}
+
+/// Polylines as one (N, k, 3) row-major block, k the longest, the shorter ones padded with NaN
+/// points after their last (the aircraft's): `(k, values)`.
+pub fn line_columns(lines: &[Vec<[f64; 3]>]) -> (usize, Vec<f64>) {
+    let k = lines.iter().map(Vec::len).max().unwrap_or(0);
+    let mut values = Vec::with_capacity(lines.len() * k * 3);
+    for line in lines {
+        values.extend(line.iter().flatten());
+        values.extend(std::iter::repeat_n(f64::NAN, (k - line.len()) * 3));
+    }
+    (k, values)
+}
+
 /// The declared signal named `name`, with its index in [`SIGNALS`].
 pub fn signal(name: &str) -> Option<(usize, &'static Signal)> {
     SIGNALS.iter().enumerate().find(|(_, s)| s.name == name)
@@ -391,5 +427,27 @@ mod tests {
         assert_eq!(cols[i].len(), 6);
         let (i, _) = signal("on_slide").unwrap();
         assert_eq!(cols[i], [1.0, 1.0]);
+    }
+
+    #[test]
+    fn lines_pad_to_the_longest_with_nan_points() {
+        let lines = vec![vec![[0.0, 0.0, 1.0], [1.0, 2.0, 3.0]], vec![[0.0; 3]; 3]];
+        let (k, v) = line_columns(&lines);
+        assert_eq!((k, v.len()), (3, 18));
+        assert_eq!(v[..6], [0.0, 0.0, 1.0, 1.0, 2.0, 3.0]);
+        assert!(v[6..9].iter().all(|x| x.is_nan()));
+        assert_eq!(v[9..], [0.0; 9]);
+        assert_eq!(line_columns(&[]), (0, vec![]));
+        assert_eq!(
+            LINE_SIGNAL.component_names(),
+            ["tether_nodes_x_m", "tether_nodes_y_m", "tether_nodes_z_m"]
+        );
+        let sim = Simulation::new(&SimParams::default(), 0).unwrap();
+        let points = line_points(&sim);
+        assert_eq!(points[0], sim.pulley_xyz_m());
+        assert_eq!(
+            points[points.len() - 1],
+            sim.true_measurements().position_xyz_m
+        );
     }
 }

@@ -29,6 +29,7 @@ __all__ = [
     "DEFAULT_MAX_EPISODE_STEPS",
     "TETHER_PRESETS",
     "TELEMETRY_SIGNALS",
+    "LINE_SIGNAL",
     "RENDER_SIGNALS",
     "FLIGHT_METRIC_NAMES",
     "MODEL_VERSION",
@@ -78,6 +79,8 @@ TETHER_PRESETS: dict[str, dict[str, float]]
 #: ``(3,)``), ``kind`` (``"float"``, ``"bool"``, ``"phase"``, ``"target"``), ``doc`` and
 #: ``components`` (the component names of a vector).
 TELEMETRY_SIGNALS: list[dict[str, Any]]
+#: The line's polyline signal (``tether_nodes_xyz_m``, shape ``("k", 3)``).
+LINE_SIGNAL: dict[str, Any]
 #: The signals of ``render_state()``.
 RENDER_SIGNALS: list[str]
 #: The flight metrics' names, sorted (keys of ``simulate()["metrics"]``).

@@ -28,6 +28,9 @@ SAMPLE_RATE_HZ = 50.0
 #: ``"bool"``, ``"phase"``: phase names, ``"target"``: 0 p^I, 1 p^II, -1 none), ``doc`` and the
 #: ``components`` of a vector (``position_x_m``, ...).
 SIGNALS: tuple[dict[str, Any], ...] = tuple(_core.TELEMETRY_SIGNALS)
+#: The line's polyline (``tether_nodes_xyz_m``, shape ``("k", 3)``), recorded beside the
+#: columns when the tether is the lumped line.
+LINE_SIGNAL: dict[str, Any] = dict(_core.LINE_SIGNAL)
 #: The unit of every column, by name.
 UNITS: dict[str, str] = {s["name"]: s["unit"] for s in SIGNALS}
 #: Earlier attribute names that keep working (alias -> column): the vectors' names now carry
@@ -37,6 +40,13 @@ ALIASES: dict[str, str] = {
     "velocity_m_s": "velocity_xyz_m_s",
     "wind_m_s": "wind_xyz_m_s",
 }
+
+
+def line_column_names(points: int) -> list[str]:
+    """The CSV columns of a ``points``-point line: ``tether_nodes_<j>_x_m``, ... for j from the
+    ground end (the pulley) to the aircraft."""
+    stem = LINE_SIGNAL["name"].removesuffix("_xyz_m")
+    return [f"{stem}_{j}_{axis}_m" for j in range(points) for axis in "xyz"]
 
 
 def _column(signal: dict[str, Any], values: np.ndarray, phase_names: list[str]) -> np.ndarray:
@@ -67,10 +77,14 @@ class Trajectory:
     ``safe_altitude_s``, ``figure_eight_s``, ``crash_s``, ...) to their time in s (or the value
     with its unit suffix), None if it did not happen; ``flight_metrics`` are the core's flight
     figures (:func:`metrics` returns a copy); ``config`` the full mission configuration
-    (``MissionParams``, parsed); ``seed`` the seed.
+    (``MissionParams``, parsed); ``seed`` the seed. With the lumped tether
+    (``sim={"tether": {"model": "lumped"}}``) ``tether_nodes_xyz_m`` is the line at every
+    sample, (N, k, 3) from the pulley through the nodes to the aircraft, NaN-padded after the
+    aircraft where the free line has fewer nodes; None for the quasi-static rungs (their line is
+    the chord from ``pulley_xyz_m`` to ``position_xyz_m``).
     """
 
-    __slots__ = ("_columns", "config", "events", "flight_metrics", "seed")
+    __slots__ = ("_columns", "config", "events", "flight_metrics", "seed", "tether_nodes_xyz_m")
 
     def __init__(
         self,
@@ -79,6 +93,7 @@ class Trajectory:
         flight_metrics: dict[str, Any],
         config: dict[str, Any],
         seed: int,
+        tether_nodes_xyz_m: np.ndarray | None = None,
     ) -> None:
         missing = [s["name"] for s in SIGNALS if s["name"] not in columns]
         if missing:
@@ -88,6 +103,7 @@ class Trajectory:
         self.flight_metrics = flight_metrics
         self.config = config
         self.seed = seed
+        self.tether_nodes_xyz_m = tether_nodes_xyz_m
 
     def __getattr__(self, name: str) -> np.ndarray:
         columns = object.__getattribute__(self, "_columns")
@@ -129,7 +145,9 @@ class Trajectory:
     def to_csv(self, path: str | os.PathLike[str]) -> None:
         """Writes every 50 Hz column to a CSV file; each header cell is ``name [unit]``.
 
-        Vector columns are split into their components (``position_x_m [m]``, ...).
+        Vector columns are split into their components (``position_x_m [m]``, ...); a lumped
+        line's nodes follow as ``tether_nodes_<j>_x_m [m]``, ... (:func:`line_column_names`;
+        ``nan`` after the aircraft where a sample has fewer nodes).
         """
         headers: list[str] = []
         columns: list[np.ndarray] = []
@@ -142,6 +160,10 @@ class Trajectory:
             else:
                 headers.append(f"{s['name']} [{s['unit']}]")
                 columns.append(values)
+        if self.tether_nodes_xyz_m is not None:
+            nodes = self.tether_nodes_xyz_m
+            headers += [f"{name} [m]" for name in line_column_names(nodes.shape[1])]
+            columns += list(nodes.reshape(nodes.shape[0], -1).T)
         with open(path, "w", newline="") as f:
             writer = csv.writer(f)
             writer.writerow(headers)
@@ -191,12 +213,14 @@ def _trajectory_from_core(result: dict[str, Any], config: dict[str, Any], seed: 
     cols = result["columns"]
     phases = list(result["phase_names"])
     columns = {s["name"]: _column(s, np.asarray(cols[s["name"]]), phases) for s in SIGNALS}
+    nodes = result.get(LINE_SIGNAL["name"])
     return Trajectory(
         columns,
         events=dict(result["events"]),
         flight_metrics=dict(result["metrics"]),
         config=config,
         seed=seed,
+        tether_nodes_xyz_m=None if nodes is None else np.asarray(nodes, dtype=np.float64),
     )
 
 

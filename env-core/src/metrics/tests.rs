@@ -64,6 +64,7 @@ fn hand_made_log() -> MissionLog {
     };
     MissionLog {
         records,
+        lines: Vec::new(),
         events,
         params: MissionParams::default(),
         seed: 0,

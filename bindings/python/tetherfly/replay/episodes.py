@@ -16,6 +16,7 @@ import numpy as np
 
 from tetherfly import _core
 from tetherfly._core import ParameterError
+from tetherfly.simulate import line_column_names
 
 #: The file name of the replay in a run directory.
 REPLAY_FILE = "replay.html"
@@ -39,7 +40,8 @@ class ReplayEpisode:
     #: Why the episode ended early (None: it ran to its time limit).
     termination: str | None = None
     #: The line's nodes (N, k, 3), ground end first, when the record has them (a lumped
-    #: tether); None: a straight line (see :func:`line_nodes`).
+    #: tether; NaN points after the aircraft where a sample has fewer); None: a straight line
+    #: (see :func:`line_nodes`).
     tether_nodes_xyz_m: np.ndarray | None = None
     #: The ground end of the line (N, 3), the pulley on the slide, when the record has it.
     pulley_xyz_m: np.ndarray | None = None
@@ -88,7 +90,7 @@ def from_trajectory(traj: Any, name: str | None = None) -> ReplayEpisode:
         tension_n=np.asarray(traj.tether_tension_n, dtype=np.float64),
         targets_xyz_m=np.asarray(traj.targets_xyz_m, dtype=np.float64),
         termination=ended[0].removesuffix("_s") if ended else None,
-        tether_nodes_xyz_m=getattr(traj, "tether_nodes_xyz_m", None),
+        tether_nodes_xyz_m=traj.tether_nodes_xyz_m,
         pulley_xyz_m=np.asarray(traj.pulley_xyz_m, dtype=np.float64),
         meta={"seed": traj.seed},
     )
@@ -171,6 +173,13 @@ def read_csv(
 
     pulley = _PULLEY_COLUMNS
     has_pulley = all(c in where for c in pulley)
+    points = 0
+    while all(c in where for c in line_column_names(points + 1)[-3:]):
+        points += 1
+    nodes = None
+    if points:
+        flat = np.stack([column(c) for c in line_column_names(points)], axis=1)
+        nodes = flat.reshape(len(rows), points, 3)
 
     return ReplayEpisode(
         name=name or path.parent.name or path.stem,
@@ -183,6 +192,7 @@ def read_csv(
             targets_xyz_m if targets_xyz_m is not None else _default_targets(), dtype=np.float64
         ),
         termination=termination,
+        tether_nodes_xyz_m=nodes,
         pulley_xyz_m=np.stack([column(c) for c in pulley], axis=1) if has_pulley else None,
     )
 

@@ -320,6 +320,7 @@ def _dynamic_traces(
     line_z: list[float | None] = []
     for episode, i in zip(episodes, idx, strict=True):
         nodes = line_nodes(episode)[i]
+        nodes = nodes[np.isfinite(nodes).all(axis=1)]  # a lumped line's padding
         line_x += [*nodes[:, 1].tolist(), None]
         line_y += [*nodes[:, 0].tolist(), None]
         line_z += [*nodes[:, 2].tolist(), None]
