@@ -269,6 +269,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!("catenary_lanes_bitwise_mismatches: {mismatches}");
     println!("plant_ns_per_physics_step: {plant_ns:.1}");
+    // The step's other kernels call libm; `wide` computes these functions its own way.
+    let n = 100_000;
+    let mismatches = |f: fn(f64x4, f64x4) -> f64x4, g: fn(f64, f64) -> f64| {
+        (0..n)
+            .filter(|&i| {
+                let x = -3.0 + 6.0 * (i as f64 / n as f64);
+                let y = 0.37 + 0.5 * (i as f64 * 1e-3).sin();
+                f(f64x4::splat(y), f64x4::splat(x)).to_array()[0].to_bits() != g(y, x).to_bits()
+            })
+            .count()
+    };
+    println!(
+        "# wide against glibc over {n} arguments in [-3, 3], results not bitwise equal: atan2 \
+         {}, exp {}, cosh {}, ln {}",
+        mismatches(|y, x| y.atan2(x), f64::atan2),
+        mismatches(|_, x| x.exp(), |_, x| x.exp()),
+        mismatches(|_, x| x.cosh(), |_, x| x.cosh()),
+        mismatches(|y, _| y.ln(), |y, _| y.ln()),
+    );
     let share = scalar_ns / plant_ns;
     println!(
         "# the kernel alone is {:.0} % of a physics step here; with its lanes' speed-up the \
