@@ -27,11 +27,17 @@ def episode_row(summary: dict[str, Any]) -> dict[str, Any]:
 @dataclass
 class EpisodeLog:
     """One episode as the figures draw it, at each decision step (index 0: the reset's state):
-    the time and the position (X, Y, Z) in the paper's frame, how it ended, the pattern's
+    the time and the position (X, Y, Z) in the paper's frame, the phase, roll and line
+    tension, how it ended, the pattern's
     targets and altitude, and its row of metrics (:func:`episode_row`)."""
 
     t_s: np.ndarray
     position_m: np.ndarray
+    #: The core's phase codes (``_core.PHASE_NAMES``), the roll and the line tension at the
+    #: station, for the replay (``tetherfly.replay``).
+    phase: np.ndarray
+    roll_rad: np.ndarray
+    tension_n: np.ndarray
     terminated: bool
     termination: str | None
     z_ref_m: float = 50.0

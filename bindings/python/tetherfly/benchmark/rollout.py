@@ -67,9 +67,8 @@ def run_group(
     n = len(seeds)
     core = _core.BatchEnv(config_json, n, 0, num_threads, "NextStep", None, True)
     core.reset(np.asarray(seeds, dtype=np.uint64))
-    path = ["t_s", "position_xyz_m"]
-    times: list[np.ndarray] = []
-    positions: list[np.ndarray] = []
+    path = ["t_s", "position_xyz_m", "phase", "roll_rad", "tether_tension_n"]
+    recorded: dict[str, list[np.ndarray]] = {name: [] for name in path}
     summaries: list[dict[str, Any] | None] = [None] * n
     alive = np.ones(n, dtype=bool)
     length = np.full(n, core.max_episode_steps + 1, dtype=int)
@@ -78,8 +77,8 @@ def run_group(
 
     def record() -> None:
         now = core.telemetry(path)
-        times.append(now["t_s"])
-        positions.append(now["position_xyz_m"])
+        for name in path:
+            recorded[name].append(now[name])
 
     obs = core.obs.copy()
     record()
@@ -103,7 +102,9 @@ def run_group(
             on_step()
         if not alive.any():
             break
-    t_s, pos = np.stack(times), np.stack(positions)
+    t_s, pos = np.stack(recorded["t_s"]), np.stack(recorded["position_xyz_m"])
+    phase, roll = np.stack(recorded["phase"]), np.stack(recorded["roll_rad"])
+    tension = np.stack(recorded["tether_tension_n"])
     targets = np.asarray(spec.targets_xyz_m, dtype=float)
     logs = []
     for i, ep in enumerate(summaries):
@@ -114,6 +115,9 @@ def run_group(
             EpisodeLog(
                 t_s=t_s[:m, i],
                 position_m=pos[:m, i],
+                phase=phase[:m, i],
+                roll_rad=roll[:m, i],
+                tension_n=tension[:m, i],
                 terminated=bool(ep["terminated"]),
                 termination=ep["termination"],
                 z_ref_m=float(targets[:, 2].mean()),
