@@ -190,7 +190,6 @@ impl TaskEnv {
         }
         // Work on a copy, so that a refused snapshot leaves this env as it was.
         let mut env = self.clone();
-        env.set_episode_options_value(snapshot.episode_options.clone())?;
         match (&snapshot.live, &snapshot.episode) {
             (Some(live), _) => {
                 let mut episode = live.episode.clone();
@@ -209,6 +208,7 @@ impl TaskEnv {
             }
         }
         env.seed_seq = snapshot.seed_sequence.clone();
+        // The options of the resets to come (the replay set the episode's own).
         env.set_episode_options_value(snapshot.episode_options.clone())?;
         *self = env;
         Ok(())
