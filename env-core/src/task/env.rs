@@ -5,7 +5,6 @@ use serde_json::Value;
 
 use super::action::{ActionValue, Command, check_action};
 use super::observation::{MAX_OBS_DIM, obs_dim, write_observation};
-use super::options::episode_config;
 use super::params::{TaskKind, TaskParams};
 use super::reward::{
     MAX_ALTITUDE_ERROR_M, MAX_EXCESS_LINE_M, MAX_PROGRESS_SPEED_M_S, MAX_TENSION_N,
@@ -13,7 +12,6 @@ use super::reward::{
 };
 use super::{TaskError, TerminationCause};
 use crate::controller::{CONTROL_PERIOD_S, LowLevelController, Pattern, Phase, References, Target};
-use crate::error::ParamError;
 use crate::measurements::OnboardMeasurements;
 use crate::metrics::{FlightMetrics, Recorder};
 use crate::mission::{ClosedLoop, MissionEvents, SampledSystem};
@@ -29,6 +27,7 @@ pub const MAX_RESET_ATTEMPTS: u32 = 5;
 /// after this long (s); it does so in about 4 s in the paper's conditions.
 pub const MAX_TAKEOFF_S: f64 = 60.0;
 
+mod episode_options;
 mod snapshot;
 
 pub use snapshot::{EpisodeLog, TaskEnvSnapshot};
@@ -143,50 +142,6 @@ impl TaskEnv {
     /// from the task's).
     pub fn params(&self) -> &TaskParams {
         &self.params
-    }
-
-    /// The parameters of the episode in progress: the constructor's with the per-episode
-    /// options of its reset ([`TaskEnv::set_episode_options`]).
-    pub fn episode_params(&self) -> &TaskParams {
-        &self.episode_params
-    }
-
-    /// The per-episode options in effect for the next resets (a JSON object; empty: none).
-    pub fn episode_options(&self) -> &Value {
-        &self.episode_options
-    }
-
-    /// Sets the per-episode options of the following resets (until set again): a JSON object
-    /// with the keys of [`super::EPISODE_OPTION_KEYS`] (`wind`, `sensors`, `params`), applied
-    /// to the constructor's parameters and validated as the constructor's options are
-    /// ([`episode_config`]: errors name the field); `{}` or `null` returns to the
-    /// constructor's. The episode in progress is not changed. On error nothing changes.
-    pub fn set_episode_options(&mut self, options_json: &str) -> Result<(), TaskError> {
-        let value: Value = serde_json::from_str(options_json).map_err(|e| {
-            ParamError::new(
-                "options",
-                format!("{options_json:?} ({e})"),
-                "a JSON object",
-            )
-        })?;
-        self.set_episode_options_value(value)
-    }
-
-    fn set_episode_options_value(&mut self, value: Value) -> Result<(), TaskError> {
-        let value = match value {
-            Value::Null => Value::Object(Default::default()),
-            v => v,
-        };
-        if value == self.episode_options {
-            return Ok(());
-        }
-        let params = match &value {
-            Value::Object(m) if m.is_empty() => self.params.clone(),
-            v => episode_config(&self.params, &v.to_string())?,
-        };
-        self.next_params = params;
-        self.episode_options = value;
-        Ok(())
     }
 
     pub fn obs_dim(&self) -> usize {
