@@ -310,6 +310,9 @@ class BatchEnv:
     def t_s(self) -> npt.NDArray[np.float64]:
         """Simulated time (s) since standstill after the step."""
     @property
+    def twist_turns(self) -> npt.NDArray[np.float64]:
+        """The tether's net twist in turns since the launch after the step."""
+    @property
     def phase(self) -> npt.NDArray[np.uint8]:
         """Phase code after the step (names in PHASE_NAMES)."""
     @property

@@ -302,6 +302,7 @@ class TetherflySB3VecEnv(VecEnv):
         terms = core.reward_terms.tolist()
         codes = core.termination.tolist()
         times = core.t_s.tolist()
+        twists = core.twist_turns.tolist()
         phases = core.phase.tolist()
         targets = core.active_target.tolist()
         zones = core.active_zone.tolist()
@@ -310,6 +311,7 @@ class TetherflySB3VecEnv(VecEnv):
                 "reward_terms": dict(zip(_TERM_NAMES, terms[i], strict=True)),
                 "termination": _CAUSES[codes[i]] if codes[i] >= 0 else None,
                 "t_s": times[i],
+                "twist_turns": twists[i],
                 "phase": _PHASES[phases[i]],
                 "active_target": targets[i],
                 "active_zone": zones[i],

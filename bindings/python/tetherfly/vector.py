@@ -252,6 +252,8 @@ class TetherflyGymVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             "_termination": mask.copy(),
             "t_s": np.where(mask, core.t_s, 0.0),
             "_t_s": mask.copy(),
+            "twist_turns": np.where(mask, core.twist_turns, 0.0),
+            "_twist_turns": mask.copy(),
             "phase": phases,
             "_phase": mask.copy(),
             "active_target": np.where(mask, core.active_target.astype(np.int64), 0),

@@ -251,6 +251,7 @@ impl Record {
             reward_terms: out.terms.as_array(),
             termination: TerminationCause::code(out.termination),
             t_s: out.t_s,
+            twist_turns: out.twist_turns,
             phase: out.phase.code(),
             active_target: Target::code(Some(out.active_target)),
             autoreset: false,
@@ -264,6 +265,7 @@ impl Record {
         Self {
             termination: -1,
             t_s: env.time_s(),
+            twist_turns: env.twist_turns().unwrap_or_default(),
             phase: env.phase().map_or(0, |p| p.code()),
             active_target: Target::code(env.active_target()),
             autoreset: true,

@@ -32,6 +32,8 @@ macro_rules! for_each_batch_output {
             termination: i8, one;
             /// Simulated time (s) since standstill after the step (of the ending step in SAME_STEP).
             t_s: f64, one;
+            /// The tether's net twist in turns since the launch after the step (of the ending step in SAME_STEP; the reset's on a NEXT_STEP reset step).
+            twist_turns: f64, one;
             /// Phase code after the step (names in PHASE_NAMES; of the ending step in SAME_STEP).
             phase: u8, one;
             /// Active target after the step: 0 p^I, 1 p^II (of the ending step in SAME_STEP).
@@ -173,6 +175,7 @@ pub(super) struct Record {
     pub reward_terms: [f64; NUM_REWARD_TERMS],
     pub termination: i8,
     pub t_s: f64,
+    pub twist_turns: f64,
     pub phase: u8,
     pub active_target: i8,
     pub autoreset: bool,

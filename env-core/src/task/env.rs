@@ -567,6 +567,11 @@ impl TaskEnv {
             .map_or(0.0, |e| e.system.sim().time_s())
     }
 
+    /// The tether's net twist (turns) since the launch, None before the first reset.
+    pub fn twist_turns(&self) -> Option<f64> {
+        self.episode.as_ref().map(|ep| ep.twist.turns())
+    }
+
     /// Simulated time (s) at which the agent took over.
     pub fn episode_start_s(&self) -> Option<f64> {
         self.episode.as_ref().map(|e| e.start_t_s)
