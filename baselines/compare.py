@@ -1,6 +1,7 @@
 """Compare trained models with the reference policy on the benchmark suites; regenerates the
 README's benchmark table from the shipped files:
 
+    python baselines/compare.py --random --write-docs # the shipped PPO: README and benchmark.md
     python baselines/compare.py                       # the shipped PPO, both suites
     python baselines/compare.py MODEL [MODEL...] ['runs/ppo-*/final_model.zip'] \
         [--suite paper --suite hard] [--task figure-eight] [--random] [--out runs/compare]
@@ -21,6 +22,23 @@ from pathlib import Path
 from tetherfly import benchmark as bm
 
 SHIPPED = Path(__file__).resolve().parent / "models" / "ppo_figure_eight.zip"
+ROOT = Path(__file__).resolve().parents[1]
+#: The files whose table between these markers is the shipped comparison (the slow test
+#: ``tests/test_benchmark.py::test_the_readme_table_...`` checks both).
+TABLE_FILES = (ROOT / "README.md", ROOT / "docs" / "benchmark.md")
+TABLE_BEGIN, TABLE_END = "<!-- benchmark-table:begin -->\n", "<!-- benchmark-table:end -->"
+
+
+def documented_table(path: Path) -> str:
+    """The table between the markers of ``path``."""
+    return path.read_text().split(TABLE_BEGIN)[1].split(TABLE_END)[0]
+
+
+def write_table(path: Path, table: str) -> None:
+    """Replaces the table between the markers of ``path``."""
+    head, rest = path.read_text().split(TABLE_BEGIN)
+    tail = rest.split(TABLE_END, 1)[1]
+    path.write_text(head + TABLE_BEGIN + table + TABLE_END + tail)
 
 
 def run(
@@ -62,6 +80,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--random", action="store_true", help="add a uniform random policy")
     p.add_argument("--reps", type=int, default=bm.DEFAULT_REPS, help="bootstrap replications")
     p.add_argument("--out", type=Path, default=Path("runs/compare"))
+    p.add_argument(
+        "--write-docs",
+        action="store_true",
+        help="write the table into README.md and docs/benchmark.md (the shipped comparison)",
+    )
     args = p.parse_args(argv)
     policies = list(args.policies) or [str(SHIPPED)]
     if args.random:
@@ -70,7 +93,11 @@ def main(argv: list[str] | None = None) -> int:
     comparisons = run(
         policies, args.suite or list(bm.SUITES), args.task, args.reps, args.algo, args.out
     )
-    parts = ["# Benchmark comparison", "", bm.report.readme_table(comparisons)]
+    table = bm.report.readme_table(comparisons)
+    if args.write_docs:
+        for path in TABLE_FILES:
+            write_table(path, table)
+    parts = ["# Benchmark comparison", "", table]
     for suite, comparison in comparisons.items():
         parts += [f"## Suite `{suite}`", "", bm.format_comparison(comparison, markdown=True), ""]
     text = "\n".join(parts)
