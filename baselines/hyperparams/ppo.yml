@@ -7,7 +7,7 @@
 # (or baselines/train.py, which runs that and exports the model for `tetherfly evaluate`).
 # Evaluation and checkpoint frequencies are the zoo's command-line flags (--eval-freq,
 # --save-freq). vec_env_wrapper: the zoo's DummyVecEnv of gym.make envs becomes the native
-# batch (tetherfly.zoo.native_vec_env). The env ids appear only as the two keys below.
+# batch (tetherfly.zoo.native_vec_env). The env ids appear only as the keys below.
 tetherfly/FigureEight-v1:
   n_envs: 16
   n_timesteps: !!float 3e5
@@ -46,4 +46,26 @@ tetherfly/TakeoffFigureEight-v1:
   learning_rate: !!float 3e-4
   clip_range: 0.2
   ent_coef: 0.0
+  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-1.0, activation_fn=nn.Tanh)"
+# The coordinated system (issue 17): the FigureEight entry's settings, the reel speed as a fourth
+# action. The budget is the issue's bounded attempt (about 20 minutes on one shared core,
+# docs/benchmark.md "Coordinated ground station"); the zoo's default length is this n_timesteps.
+tetherfly/CoordinatedFigureEight-v1:
+  n_envs: 16
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  vec_env_wrapper: tetherfly.zoo.native_vec_env
+  env_kwargs:
+    action_mode: guidance
+    wind: random
+  normalize: true
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 5
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  use_sde: false
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-1.0, activation_fn=nn.Tanh)"

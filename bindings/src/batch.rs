@@ -108,6 +108,7 @@ macro_rules! batch_env_class {
             args: Args,
             num_envs: usize,
             obs_dim: usize,
+            action_dim: usize,
             num_threads: usize,
             mode: AutoresetMode,
             max_steps: u64,
@@ -133,6 +134,7 @@ macro_rules! batch_env_class {
                         $( $name: zeros!($w)(py, n, width!($w).per_env(dim)), )*
                         num_envs: n,
                         obs_dim: dim,
+                        action_dim: inner.action_dim(),
                         num_threads: inner.num_threads(),
                         mode: inner.autoreset_mode(),
                         max_steps: inner.max_episode_steps(),
@@ -306,7 +308,8 @@ impl BatchEnv {
         })
     }
 
-    /// Steps every sub-env with its row of `actions` (float32 or float64, shape (n, 3); the
+    /// Steps every sub-env with its row of `actions` (float32 or float64, shape (n, 3), or
+    /// (n, 4) with `coordinated`; the
     /// core checks the values as given: NaN or inf is a ValueError quoting them, finite values
     /// outside [-1, 1] are clipped) and writes the results into the output arrays.
     /// `reset_seeds` (uint64 (n,)), if given, seeds this step's autoresets.
@@ -318,7 +321,7 @@ impl BatchEnv {
         reset_seeds: Option<PyReadonlyArrayDyn<'py, u64>>,
     ) -> PyResult<()> {
         let n = self.num_envs;
-        let actions = extract_actions(actions, &[n, 3])?;
+        let actions = extract_actions(actions, &[n, self.action_dim])?;
         let seeds = vector_arg("reset_seeds", reset_seeds.as_ref(), n)?;
         drop(reset_seeds);
         self.step_into(py, &actions, seeds.as_deref())
@@ -337,7 +340,8 @@ impl BatchEnv {
     }
 
     /// The reference policy of this task for observations float32 (m, obs_dim), on the batch's
-    /// thread pool; as `ReferencePolicy.predict`: (actions float32 (m, 3), state float64 (m, 3)).
+    /// thread pool; as `ReferencePolicy.predict`: (actions float32 (m, action width), state
+    /// float64 (m, 3)).
     #[pyo3(signature = (obs, state=None, episode_start=None))]
     fn predict_reference<'py>(
         &self,
@@ -349,7 +353,8 @@ impl BatchEnv {
         let dim = self.obs_dim;
         let mut batch = self.batch()?;
         let inner = &mut *batch;
-        predict_with(py, dim, obs, state, episode_start, |o, st, e, a| {
+        let width = self.action_dim;
+        predict_with(py, dim, width, obs, state, episode_start, |o, st, e, a| {
             inner
                 .predict_reference(o, st, Some(e), a)
                 .map_err(|e| match e {

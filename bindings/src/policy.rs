@@ -36,7 +36,14 @@ impl ReferencePolicy {
         self.inner.obs_dim()
     }
 
-    /// (actions float32 (N, 3), state float64 (N, 3)) for observations float32 (N, obs_dim).
+    /// The action's width (4 in a coordinated task).
+    #[getter]
+    fn action_dim(&self) -> usize {
+        self.inner.action_dim()
+    }
+
+    /// (actions float32 (N, action_dim), state float64 (N, 3)) for observations float32
+    /// (N, obs_dim).
     #[pyo3(signature = (obs, state=None, episode_start=None))]
     fn predict<'py>(
         &self,
@@ -49,6 +56,7 @@ impl ReferencePolicy {
         predict_with(
             py,
             policy.obs_dim(),
+            policy.action_dim(),
             obs,
             state,
             episode_start,
@@ -62,6 +70,7 @@ impl ReferencePolicy {
 pub(crate) fn predict_with<'py>(
     py: Python<'py>,
     dim: usize,
+    width: usize,
     obs: PyReadonlyArrayDyn<'py, f32>,
     state: Option<PyReadonlyArrayDyn<'py, f64>>,
     episode_start: Option<PyReadonlyArrayDyn<'py, bool>>,
@@ -105,11 +114,13 @@ pub(crate) fn predict_with<'py>(
             *s |= *x;
         }
     }
-    let mut actions = vec![0.0f32; n * 3];
+    let mut actions = vec![0.0f32; n * width];
     guard(|| py.detach(|| run(&obs_v, &mut states, &starts, &mut actions)))?;
     let codes: Vec<f64> = states.iter().flat_map(encode_state).collect();
     Ok((
-        PyArray1::from_vec(py, actions).reshape([n, 3])?.into_any(),
+        PyArray1::from_vec(py, actions)
+            .reshape([n, width])?
+            .into_any(),
         PyArray1::from_vec(py, codes)
             .reshape([n, POLICY_STATE_DIM])?
             .into_any(),

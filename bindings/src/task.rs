@@ -10,8 +10,8 @@ use tetherfly_core::controller::{Phase, Target};
 use tetherfly_core::sensors::SensorParams;
 use tetherfly_core::sim::PlantKind;
 use tetherfly_core::task::{
-    self, ActionMode, MISSION_OPTION_KEYS, POLICY_STATE_DIM, REWARD_TERM_NAMES, TASK_IDS,
-    TASK_OPTION_KEYS, TaskEnv as CoreTaskEnv, TaskEnvSnapshot, TaskParams, TaskSpec,
+    self, ActionMode, MISSION_OPTION_KEYS, ObservationLayout, POLICY_STATE_DIM, REWARD_TERM_NAMES,
+    TASK_IDS, TASK_OPTION_KEYS, TaskEnv as CoreTaskEnv, TaskEnvSnapshot, TaskParams, TaskSpec,
     TerminationCause,
 };
 use tetherfly_core::telemetry::RENDER_SIGNALS;
@@ -165,7 +165,8 @@ impl TaskEnv {
         Ok(PyArray1::from_slice(py, env.observation()))
     }
 
-    /// One decision: (obs, reward, terminated, truncated, info). `action`: shape (3,), float32
+    /// One decision: (obs, reward, terminated, truncated, info). `action`: shape (3,) (4 with
+    /// `coordinated`: the reel speed last), float32
     /// or float64 (or a sequence of floats); NaN or inf is a ValueError quoting it, finite
     /// values outside [-1, 1] are clipped.
     fn step<'py>(
@@ -173,7 +174,7 @@ impl TaskEnv {
         py: Python<'py>,
         action: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let actions = extract_actions(action, &[3])?;
+        let actions = extract_actions(action, &[task::action_dim(self.params.coordinated)])?;
         let mut env = self.env()?;
         let inner = &mut *env;
         let out = guard(|| {
@@ -202,26 +203,26 @@ impl TaskEnv {
 
     /// (name, unit) of each observation component, in order.
     fn observation_names(&self) -> Vec<(&'static str, &'static str)> {
-        task::observation_names(self.params.observe_ground_station)
+        task::observation_names(ObservationLayout::of(&self.params))
     }
 
     fn observation_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
         PyArray1::from_vec(
             py,
-            task::observation_low(self.params.observe_ground_station),
+            task::observation_low(ObservationLayout::of(&self.params)),
         )
     }
 
     fn observation_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
         PyArray1::from_vec(
             py,
-            task::observation_high(self.params.observe_ground_station),
+            task::observation_high(ObservationLayout::of(&self.params)),
         )
     }
 
     #[getter]
     fn obs_dim(&self) -> usize {
-        task::obs_dim(self.params.observe_ground_station)
+        task::obs_dim(ObservationLayout::of(&self.params))
     }
 
     /// Decisions per episode before truncation: ceil(episode_duration_s / decision_period_s).
@@ -232,7 +233,7 @@ impl TaskEnv {
 
     /// (name, unit) of the three action components (the physical values -1..1 maps to).
     fn action_names(&self) -> Vec<(&'static str, &'static str)> {
-        task::action_names(self.params.action_mode).to_vec()
+        task::action_names(self.params.action_mode, self.params.coordinated)
     }
 
     /// What a viewer needs to draw the current instant.
@@ -275,7 +276,7 @@ impl TaskEnv {
             "TaskEnv(kind={:?}, action_mode={:?}, obs_dim={}, seed={})",
             p.kind,
             p.action_mode,
-            task::obs_dim(p.observe_ground_station),
+            task::obs_dim(ObservationLayout::of(p)),
             self.seed
         )
     }

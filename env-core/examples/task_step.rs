@@ -22,8 +22,10 @@ fn episode(
     let mut wall = 0.0;
     loop {
         let action = match (policy, state.as_mut()) {
-            (Some(p), Some(s)) => p.act(env.observation(), s),
-            _ => std::array::from_fn(|_| rng.random_range(-1.0f32..=1.0)),
+            (Some(p), Some(s)) => p.act(env.observation(), s).to_vec(),
+            _ => (0..env.action_dim())
+                .map(|_| rng.random_range(-1.0f32..=1.0))
+                .collect(),
         };
         let t = Instant::now();
         let out = env.step(&action)?;

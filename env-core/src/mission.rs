@@ -93,6 +93,15 @@ impl SampledSystem {
         &self.sim
     }
 
+    /// Sets or clears the winch's external reel-speed reference (m/s at the line), held until
+    /// the next call: [`crate::ground_station::GroundStation::set_reel_speed_command`].
+    pub fn set_reel_speed_command(
+        &mut self,
+        reel_speed_m_s: Option<f64>,
+    ) -> Result<(), ParamError> {
+        self.sim.set_reel_speed_command(reel_speed_m_s)
+    }
+
     /// Physics steps per sample.
     pub fn steps_per_sample(&self) -> u64 {
         self.steps_per_sample

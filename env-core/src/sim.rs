@@ -317,6 +317,15 @@ impl Simulation {
     }
 
     /// The aircraft.
+    /// Sets or clears the winch's external reel-speed reference (m/s at the line):
+    /// [`GroundStation::set_reel_speed_command`].
+    pub fn set_reel_speed_command(
+        &mut self,
+        reel_speed_m_s: Option<f64>,
+    ) -> Result<(), ParamError> {
+        self.gs.set_reel_speed_command(reel_speed_m_s)
+    }
+
     pub fn plant(&self) -> &Plant {
         &self.plant
     }

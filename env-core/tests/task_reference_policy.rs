@@ -127,7 +127,7 @@ fn reference_policy_reads_only_the_observation() {
     let mut s = policy.initial_state(env.observation());
     let single = policy.act(env.observation(), &mut s);
     for i in 0..n {
-        assert_eq!(&actions[i * 3..i * 3 + 3], &single);
+        assert_eq!(&actions[i * 3..i * 3 + 3], &single[..]);
         assert_eq!(states[i], s);
     }
     assert!(

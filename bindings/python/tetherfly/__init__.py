@@ -5,7 +5,10 @@ Importing the package registers the Gymnasium environments:
 
 - ``tetherfly/FigureEight-v1``: the guidance task; each episode starts at the safe altitude, after
   the paper's controller has taken off and climbed;
-- ``tetherfly/TakeoffFigureEight-v1``: the whole mission from standstill on the slide.
+- ``tetherfly/TakeoffFigureEight-v1``: the whole mission from standstill on the slide;
+- ``tetherfly/CoordinatedFigureEight-v1``: the guidance task with the winch's reel speed in the
+  action and the ground station's state in the observation (the option ``coordinated=True`` of
+  the others does the same).
 
 >>> import gymnasium as gym
 >>> import tetherfly
@@ -24,8 +27,10 @@ import gymnasium
 
 from tetherfly._core import ParameterError, SimulationError, TetherflyError
 from tetherfly.envs import (
+    COORDINATED_FIGURE_EIGHT_ID,
     FIGURE_EIGHT_ID,
     TAKEOFF_FIGURE_EIGHT_ID,
+    CoordinatedFigureEightEnv,
     EnvFactory,
     FigureEightEnv,
     TakeoffFigureEightEnv,
@@ -39,8 +44,10 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree wi
     __version__ = "0.0.0"
 
 __all__ = [
+    "COORDINATED_FIGURE_EIGHT_ID",
     "FIGURE_EIGHT_ID",
     "TAKEOFF_FIGURE_EIGHT_ID",
+    "CoordinatedFigureEightEnv",
     "EnvFactory",
     "FigureEightEnv",
     "ParameterError",
@@ -63,6 +70,11 @@ for _env_id, _entry_point, _vector_entry_point in (
         TAKEOFF_FIGURE_EIGHT_ID,
         "tetherfly.envs:make_takeoff_figure_eight",
         "tetherfly.vector:TakeoffFigureEightVectorEnv",
+    ),
+    (
+        COORDINATED_FIGURE_EIGHT_ID,
+        "tetherfly.envs:make_coordinated_figure_eight",
+        "tetherfly.vector:CoordinatedFigureEightVectorEnv",
     ),
 ):
     if _env_id not in gymnasium.registry:  # importlib.reload must not register twice

@@ -26,6 +26,7 @@ from tetherfly._core import ParameterError
 
 FIGURE_EIGHT_ID = "tetherfly/FigureEight-v1"
 TAKEOFF_FIGURE_EIGHT_ID = "tetherfly/TakeoffFigureEight-v1"
+COORDINATED_FIGURE_EIGHT_ID = "tetherfly/CoordinatedFigureEight-v1"
 
 # -- options -----------------------------------------------------------------------------------
 

@@ -160,13 +160,17 @@ class ReferencePolicy:
     def __new__(cls, config_json: str) -> ReferencePolicy: ...
     @property
     def obs_dim(self) -> int: ...
+    @property
+    def action_dim(self) -> int:
+        """The action's width (4 in a coordinated task)."""
     def predict(
         self,
         obs: npt.NDArray[np.float32],
         state: npt.NDArray[np.float64] | None = None,
         episode_start: npt.NDArray[np.bool_] | None = None,
     ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float64]]:
-        """(actions float32 (N, 3), state float64 (N, 3)) for observations float32 (N, obs_dim)."""
+        """(actions float32 (N, action_dim), state float64 (N, 3)) for observations float32
+        (N, obs_dim)."""
 
 @final
 class BatchEnv:

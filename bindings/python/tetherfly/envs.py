@@ -18,6 +18,7 @@ from gymnasium.wrappers import TimeLimit
 
 from tetherfly import _core
 from tetherfly._config import (
+    COORDINATED_FIGURE_EIGHT_ID,
     FIGURE_EIGHT_ID,
     TAKEOFF_FIGURE_EIGHT_ID,
     check_seed,
@@ -31,12 +32,15 @@ from tetherfly._core import ParameterError
 from tetherfly.render import HumanWindow, PathTrace, Renderer
 
 __all__ = [
+    "COORDINATED_FIGURE_EIGHT_ID",
     "FIGURE_EIGHT_ID",
     "TAKEOFF_FIGURE_EIGHT_ID",
+    "CoordinatedFigureEightEnv",
     "EnvFactory",
     "FigureEightEnv",
     "TakeoffFigureEightEnv",
     "TetherflyEnv",
+    "make_coordinated_figure_eight",
     "make_figure_eight",
     "make_takeoff_figure_eight",
 ]
@@ -59,6 +63,14 @@ class TetherflyEnv(gym.Env[np.ndarray, np.ndarray]):
       [0.02, 1.0] (default 0.1);
     - ``observe_ground_station``: add tether length and speed and spring compression to the
       observation (default False);
+    - ``coordinated``: the coordinated system (default False; True for
+      ``CoordinatedFigureEight-v1``): a fourth action entry, the winch's reel-speed reference,
+      and the ground station's state in the observation (see :class:`CoordinatedFigureEightEnv`);
+    - ``reel_speed_action``: with ``coordinated``, ``"commanded"`` (default: the winch tracks
+      the reel-speed entry) or ``"ignored"`` (the station's spring-zone law drives the winch: the
+      paper's decoupled system in the coordinated spaces);
+    - ``coordinated_law``: a dict of the coordinated reference law's gains
+      (``CoordinatedWinchParams``, docs/controller.md);
     - ``episode_duration_s``: simulated time per episode (default 120 s / 150 s);
     - ``sensors``: ``"ideal"``, ``"prototype"`` or a dict of ``SensorParams`` fields;
     - ``params``: a deep override of the mission parameters, e.g.
@@ -398,9 +410,73 @@ class TakeoffFigureEightEnv(TetherflyEnv):
     TASK_ID = TAKEOFF_FIGURE_EIGHT_ID
 
 
+class CoordinatedFigureEightEnv(TetherflyEnv):
+    """The coordinated figure-of-eight ``tetherfly/CoordinatedFigureEight-v1``: fly the pattern
+    and drive the winch.
+
+    ## Description
+
+    As ``tetherfly/FigureEight-v1`` (the episode starts at the safe altitude after the paper's
+    take-off), but the aircraft and the ground station are controlled together: the agent also
+    commands the winch's reel speed and observes the station's state, what a communication link
+    between the two would give. The paper (Sec. II-C) chose a decoupled system, paying for it in
+    pattern repeatability and tolerance to wind, and names coordinated control as further
+    research. The reference policy is a classical coordinated law (reel speed from the aircraft's
+    velocity projected on the line, tension feedback to a set point, a slack term;
+    docs/controller.md); with ``reel_speed_action="ignored"`` the station runs the paper's
+    spring-zone law and the reference is the paper's decoupled system.
+
+    ## Action Space
+
+    ``Box(-1, 1, (4,), float32)``: the three entries of ``FigureEight-v1`` (by ``action_mode``)
+    and the reel-speed reference, mapped linearly onto the winch's range (+- its rated speed
+    times the drum radius, +-20.8 m/s at the line; positive pays out) and tracked by the winch's
+    speed loop within its torque limits, held for the decision period.
+
+    | Num | guidance         | surfaces         |
+    |-----|------------------|------------------|
+    | 0   | roll reference   | aileron          |
+    | 1   | pitch reference  | elevator         |
+    | 2   | airspeed ref.    | thrust           |
+    | 3   | reel-speed ref.  | reel-speed ref.  |
+
+    ## Observation Space
+
+    ``Box(low, high, (30,), float32)``: the 27 entries of ``FigureEight-v1`` with
+    ``observe_ground_station=True`` (the table there), then:
+
+    | Num | Observation                                       | Unit   | Min    | Max   |
+    |-----|---------------------------------------------------|--------|--------|-------|
+    | 27  | tether tension at the station                     | N      | 0      | 500   |
+    | 28  | slide travel from its start                       | m      | -1     | 20    |
+    | 29  | slide speed                                       | m/s    | -30    | 30    |
+
+    ## Rewards
+
+    As ``FigureEight-v1``; see ``docs/tasks.md``.
+
+    ## Starting State
+
+    As ``FigureEight-v1``: after the paper's take-off and climb (flown with its spring-zone law).
+
+    ## Episode End
+
+    As ``FigureEight-v1``.
+
+    ## Arguments
+
+    ``gym.make("tetherfly/CoordinatedFigureEight-v1", render_mode=None, **options)`` with the
+    keyword options of :class:`TetherflyEnv`; ``TakeoffFigureEight-v1`` with
+    ``coordinated=True`` is the same system from standstill on the slide.
+    """
+
+    TASK_ID = COORDINATED_FIGURE_EIGHT_ID
+
+
 _ENV_CLASSES: dict[str, type[TetherflyEnv]] = {
     FIGURE_EIGHT_ID: FigureEightEnv,
     TAKEOFF_FIGURE_EIGHT_ID: TakeoffFigureEightEnv,
+    COORDINATED_FIGURE_EIGHT_ID: CoordinatedFigureEightEnv,
 }
 
 
@@ -426,6 +502,8 @@ class _TimeLimitedEntryPoint:
 make_figure_eight = _TimeLimitedEntryPoint(FigureEightEnv)
 #: The entry point of ``tetherfly/TakeoffFigureEight-v1``.
 make_takeoff_figure_eight = _TimeLimitedEntryPoint(TakeoffFigureEightEnv)
+#: The entry point of ``tetherfly/CoordinatedFigureEight-v1``.
+make_coordinated_figure_eight = _TimeLimitedEntryPoint(CoordinatedFigureEightEnv)
 
 
 class EnvFactory:

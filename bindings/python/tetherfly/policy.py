@@ -76,11 +76,11 @@ class ReferencePolicy:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Actions for one observation (shape ``(obs_dim,)``) or a batch (``(n, obs_dim)``).
 
-        Returns ``(actions, state)``: actions of shape ``(3,)`` or ``(n, 3)`` (float32, in
-        [-1, 1]) and the controller state ``(n, 3)`` (``(1, 3)`` for one observation) to pass
-        back on the next call. ``state=None`` or ``episode_start[i]`` true starts env ``i``'s
-        controller afresh. The controller is deterministic; ``deterministic`` is accepted for
-        compatibility and ignored.
+        Returns ``(actions, state)``: actions of shape ``(k,)`` or ``(n, k)`` (k = 3, or 4 in a
+        coordinated task; float32, in [-1, 1]) and the controller state ``(n, 3)`` (``(1, 3)``
+        for one observation) to pass back on the next call. ``state=None`` or
+        ``episode_start[i]`` true starts env ``i``'s controller afresh. The controller is
+        deterministic; ``deterministic`` is accepted for compatibility and ignored.
         """
         del deterministic
         obs = np.asarray(observation, dtype=np.float32)

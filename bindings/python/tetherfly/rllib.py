@@ -39,7 +39,12 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv, VectorWrapper
 
 from tetherfly import _core
-from tetherfly._config import FIGURE_EIGHT_ID, TAKEOFF_FIGURE_EIGHT_ID, task_config
+from tetherfly._config import (
+    COORDINATED_FIGURE_EIGHT_ID,
+    FIGURE_EIGHT_ID,
+    TAKEOFF_FIGURE_EIGHT_ID,
+    task_config,
+)
 from tetherfly._core import ParameterError
 from tetherfly.policy import BatchPolicy
 
@@ -47,7 +52,7 @@ if TYPE_CHECKING:
     from ray.rllib.algorithms.ppo import PPOConfig
 
 #: The ids registered with Ray's env registry (under the same names as in gymnasium's).
-ENV_IDS = (FIGURE_EIGHT_ID, TAKEOFF_FIGURE_EIGHT_ID)
+ENV_IDS = (FIGURE_EIGHT_ID, TAKEOFF_FIGURE_EIGHT_ID, COORDINATED_FIGURE_EIGHT_ID)
 #: The message of the :class:`MissingExtraError` raised when Ray RLlib is missing.
 RAY_MISSING = (
     'tetherfly.rllib needs Ray RLlib, which is not installed: pip install "tetherfly[rllib]"'

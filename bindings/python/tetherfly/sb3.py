@@ -187,7 +187,7 @@ class TetherflySB3VecEnv(VecEnv):
         self._paths = [PathTrace() for _ in range(self._core.num_envs)]
         self._render_fps = float(spec.render_fps)
         super().__init__(self._core.num_envs, spec.observation_space(), spec.action_space())
-        self._actions = np.zeros((self.num_envs, 3), dtype=np.float32)
+        self._actions = np.zeros((self.num_envs, spec.action_dim), dtype=np.float32)
 
     @property
     def render_mode(self) -> str | None:  # type: ignore[override]

@@ -27,6 +27,7 @@ from gymnasium.vector.utils import batch_space
 from tetherfly import _core
 from tetherfly._batch import BatchStepper, ResetReport, as_actions, predict_reference
 from tetherfly._config import (
+    COORDINATED_FIGURE_EIGHT_ID,
     FIGURE_EIGHT_ID,
     TAKEOFF_FIGURE_EIGHT_ID,
     SeedStreams,
@@ -38,7 +39,12 @@ from tetherfly._config import (
 from tetherfly._core import ParameterError
 from tetherfly.render import PathTrace, Renderer
 
-__all__ = ["FigureEightVectorEnv", "TakeoffFigureEightVectorEnv", "TetherflyGymVectorEnv"]
+__all__ = [
+    "CoordinatedFigureEightVectorEnv",
+    "FigureEightVectorEnv",
+    "TakeoffFigureEightVectorEnv",
+    "TetherflyGymVectorEnv",
+]
 
 _CAUSES = np.asarray(_core.TERMINATION_CAUSES, dtype=object)
 _PHASES = np.asarray(_core.PHASE_NAMES, dtype=object)
@@ -321,3 +327,9 @@ class TakeoffFigureEightVectorEnv(TetherflyGymVectorEnv):
     """``tetherfly/TakeoffFigureEight-v1`` as a native vector environment."""
 
     TASK_ID = TAKEOFF_FIGURE_EIGHT_ID
+
+
+class CoordinatedFigureEightVectorEnv(TetherflyGymVectorEnv):
+    """``tetherfly/CoordinatedFigureEight-v1`` as a native vector environment."""
+
+    TASK_ID = COORDINATED_FIGURE_EIGHT_ID

@@ -44,7 +44,7 @@ pub use pool::{CALLER_SPIN_S, WorkerPool};
 use crate::controller::{HighLevelState, Target};
 use crate::error::ParamError;
 use crate::task::{
-    ACTION_DIM, ActionValue, ReferencePolicy, StepOutcome, TaskEnv, TaskEnvSnapshot, TaskError,
+    ActionValue, MAX_ACTION_DIM, ReferencePolicy, StepOutcome, TaskEnv, TaskEnvSnapshot, TaskError,
     TaskParams, TerminationCause, check_action,
 };
 use outputs::Record;
@@ -280,8 +280,10 @@ pub struct BatchEnv {
     dim: usize,
     ticks_per_decision: u64,
     policy: ReferencePolicy,
+    /// The action's width (the task's: 3, or 4 with `coordinated`).
+    action_dim: usize,
     /// The checked actions of the step in progress, reused.
-    actions: Vec<[f32; ACTION_DIM]>,
+    actions: Vec<[f32; MAX_ACTION_DIM]>,
 }
 
 impl BatchEnv {
@@ -333,6 +335,7 @@ impl BatchEnv {
             slots.push(slot(env));
         }
         let dim = first.obs_dim();
+        let action_dim = first.action_dim();
         let ticks_per_decision = u64::from(first.params().ticks_per_decision());
         slots.insert(0, slot(first));
         Ok(Self {
@@ -343,8 +346,14 @@ impl BatchEnv {
             dim,
             ticks_per_decision,
             policy,
-            actions: vec![[0.0; ACTION_DIM]; num_envs],
+            action_dim,
+            actions: vec![[0.0; MAX_ACTION_DIM]; num_envs],
         })
+    }
+
+    /// The action's width per sub-env.
+    pub fn action_dim(&self) -> usize {
+        self.action_dim
     }
 
     pub fn num_envs(&self) -> usize {
@@ -475,8 +484,8 @@ impl BatchEnv {
         out: &mut BatchOut<'_>,
     ) -> Result<(), BatchError> {
         let n = self.slots.len();
-        let dim = self.dim;
-        check_len("actions", n * ACTION_DIM, actions.len())?;
+        let (dim, width) = (self.dim, self.action_dim);
+        check_len("actions", n * width, actions.len())?;
         if let Some(s) = reset_seeds {
             check_len("reset_seeds", n, s.len())?;
         }
@@ -484,11 +493,11 @@ impl BatchEnv {
         for (i, (slot, a)) in self
             .slots
             .iter()
-            .zip(actions.chunks_exact(ACTION_DIM))
+            .zip(actions.chunks_exact(width))
             .enumerate()
         {
             let env_err = |source| Err(BatchError::Env { index: i, source });
-            match check_action(a) {
+            match check_action(a, width) {
                 Ok(checked) => self.actions[i] = checked,
                 Err(e) => return env_err(e),
             }
@@ -520,7 +529,7 @@ impl BatchEnv {
         let items = self
             .slots
             .iter_mut()
-            .zip(self.actions.iter())
+            .zip(self.actions.iter().map(|a| &a[..width]))
             .zip(out.obs.chunks_mut(dim).zip(out.final_obs.chunks_mut(dim)))
             .enumerate();
         self.pool.for_each(parallel, items, job)?;
@@ -589,8 +598,9 @@ impl BatchEnv {
     ) -> Result<(), BatchError> {
         let n = states.len();
         let dim = self.dim;
+        let width = self.action_dim;
         check_len("observations", n * dim, obs.len())?;
-        check_len("actions", n * ACTION_DIM, actions.len())?;
+        check_len("actions", n * width, actions.len())?;
         if let Some(s) = episode_start {
             check_len("episode_start", n, s.len())?;
         }
@@ -604,7 +614,7 @@ impl BatchEnv {
         let items = obs
             .chunks_exact(dim)
             .zip(states.iter_mut())
-            .zip(actions.chunks_exact_mut(ACTION_DIM))
+            .zip(actions.chunks_exact_mut(width))
             .enumerate();
         self.pool
             .for_each(n >= SERIAL_POLICY_THRESHOLD, items, job)?;
@@ -615,10 +625,7 @@ impl BatchEnv {
 /// What one sub-env's part of a step gets: (index, ((slot, action), (obs row, final obs row))).
 type StepItem<'a> = (
     usize,
-    (
-        (&'a mut Slot, &'a [f32; ACTION_DIM]),
-        (&'a mut [f32], &'a mut [f32]),
-    ),
+    ((&'a mut Slot, &'a [f32]), (&'a mut [f32], &'a mut [f32])),
 );
 /// What one observation's part of a policy call gets: (index, ((obs, state), action)).
 type PolicyItem<'a> = (usize, ((&'a [f32], &'a mut HighLevelState), &'a mut [f32]));
@@ -630,7 +637,7 @@ type PolicyItem<'a> = (usize, ((&'a [f32], &'a mut HighLevelState), &'a mut [f32
 fn step_slot(
     index: usize,
     slot: &mut Slot,
-    action: &[f32; ACTION_DIM],
+    action: &[f32],
     reset_seed: Option<u64>,
     max_steps: u64,
     same_step: bool,

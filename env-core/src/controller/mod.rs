@@ -20,12 +20,16 @@
 //! Sign conventions of the plant inputs: aileron `u_phi` positive rolls right wing down
 //! (`b_phi > 0`); elevator `u_theta` positive pitches nose up (`b_theta > 0`); thrust `u_m` in N.
 
+mod coordinated_winch;
 mod high_level;
 mod low_level;
 mod pattern;
 
 use serde::{Deserialize, Serialize};
 
+pub use coordinated_winch::{
+    CoordinatedWinchLaw, CoordinatedWinchParams, CoordinatedWinchTerms, LinkSignals,
+};
 pub use high_level::{
     HighLevelController, HighLevelOutput, HighLevelParams, HighLevelState, Phase, TurnRule,
 };

@@ -145,6 +145,9 @@ pub struct GroundStation {
     winch: Winch,
     tensioner: Tensioner,
     controller: WinchController,
+    /// A reel-speed reference from outside the station (a coordinated controller, over a
+    /// communication link) that replaces the spring-zone law's while set (rad/s at the drum).
+    reel_command_rad_s: Option<f64>,
     last_slide_acceleration_m_s2: f64,
     rejected_inputs: u64,
 }
@@ -178,6 +181,7 @@ impl GroundStation {
             winch: Winch::at_rest(initial_free_length_m + l_fixed),
             tensioner: Tensioner::at_rest(x_s0),
             controller: WinchController::new(law, x_s0),
+            reel_command_rad_s: None,
             last_slide_acceleration_m_s2: 0.0,
             rejected_inputs: 0,
         })
@@ -233,8 +237,10 @@ impl GroundStation {
             self.controller
                 .maybe_sample(t, self.tensioner.position_m, feed_forward);
             self.slide.step(&p.slide, tau, load, h);
-            self.winch
-                .step(&p.winch, self.controller.reference_rad_s, tension, h);
+            let reference = self
+                .reel_command_rad_s
+                .unwrap_or(self.controller.reference_rad_s);
+            self.winch.step(&p.winch, reference, tension, h);
             self.tensioner.step(&p.tensioner, tension, h);
         }
         let a = (self.slide.speed_m_s - v0) / dt_s;
@@ -342,9 +348,51 @@ impl GroundStation {
         self.winch.speed_rad_s
     }
 
-    /// Reference winch speed of the controller (rad/s), held between samples.
+    /// Reference winch speed the speed loop tracks (rad/s): the external reel-speed command
+    /// while one is set ([`Self::set_reel_speed_command`]), else the spring-zone law's, held
+    /// between samples.
     pub fn winch_speed_ref_rad_s(&self) -> f64 {
-        self.controller.reference_rad_s
+        self.reel_command_rad_s
+            .unwrap_or(self.controller.reference_rad_s)
+    }
+
+    /// The range of reel speeds the winch can command at the line (m/s): plus or minus the
+    /// motor's rated speed times the drum radius (the speed loop clamps its reference there).
+    pub fn reel_speed_range_m_s(&self) -> [f64; 2] {
+        self.params.winch.reel_speed_range_m_s()
+    }
+
+    /// Sets (`Some`, m/s at the line, positive paying out) or clears (`None`) a reel-speed
+    /// reference from outside the station: while set, the winch's speed loop (with its torque
+    /// limits and the foldback) tracks it instead of the spring-zone law's reference, which
+    /// keeps sampling so that clearing the command hands back to it. A command beyond
+    /// [`Self::reel_speed_range_m_s`] is saturated to it; a non-finite one is refused by name.
+    pub fn set_reel_speed_command(
+        &mut self,
+        reel_speed_m_s: Option<f64>,
+    ) -> Result<(), ParamError> {
+        let r_w = self.params.winch.drum_radius_m;
+        self.reel_command_rad_s = match reel_speed_m_s {
+            None => None,
+            Some(v) if v.is_finite() => {
+                let [lo, hi] = self.reel_speed_range_m_s();
+                Some(v.clamp(lo, hi) / r_w)
+            }
+            Some(v) => {
+                return Err(ParamError::new(
+                    "reel_speed_command_m_s",
+                    v,
+                    "a finite reel speed (m/s), positive paying out",
+                ));
+            }
+        };
+        Ok(())
+    }
+
+    /// The external reel-speed command now (m/s at the line), if one is set.
+    pub fn reel_speed_command_m_s(&self) -> Option<f64> {
+        self.reel_command_rad_s
+            .map(|w| w * self.params.winch.drum_radius_m)
     }
 
     /// Winch motor torque over the last substep (N m), positive paying out.

@@ -102,6 +102,12 @@ impl WinchParams {
         )
     }
 
+    /// Reel speeds the winch can command at the line (m/s): +- rated speed x r_w [DERIVED].
+    pub fn reel_speed_range_m_s(&self) -> [f64; 2] {
+        let v = self.motor.rated_speed_rad_s * self.drum_radius_m;
+        [-v, v]
+    }
+
     /// Proportional gain K_p = J omega_bw of the speed loop (N m s/rad) [DERIVED].
     pub fn speed_gain_n_m_s_rad(&self) -> f64 {
         self.inertia_kg_m2 * self.speed_loop_bandwidth_rad_s

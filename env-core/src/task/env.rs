@@ -3,8 +3,8 @@
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
-use super::action::{ActionValue, Command, check_action};
-use super::observation::{MAX_OBS_DIM, obs_dim, write_observation};
+use super::action::{ActionValue, Command, action_dim, check_action, reel_speed_of_action};
+use super::observation::{MAX_OBS_DIM, ObservationLayout, StationLink, obs_dim, write_observation};
 use super::params::{TaskKind, TaskParams};
 use super::reward::{
     MAX_ALTITUDE_ERROR_M, MAX_EXCESS_LINE_M, MAX_PROGRESS_SPEED_M_S, MAX_TENSION_N,
@@ -110,6 +110,7 @@ pub struct TaskEnv {
     ticks_per_decision: u32,
     max_steps: u64,
     dim: usize,
+    action_dim: usize,
     obs: [f32; MAX_OBS_DIM],
     episode: Option<Episode>,
     recording: bool,
@@ -124,7 +125,8 @@ impl TaskEnv {
         Ok(Self {
             ticks_per_decision: params.ticks_per_decision(),
             max_steps: params.max_episode_steps(),
-            dim: obs_dim(params.observe_ground_station),
+            dim: obs_dim(ObservationLayout::of(&params)),
+            action_dim: action_dim(params.coordinated),
             pattern: params.mission.controller.high.pattern(),
             params,
             seed_seq: SimRng::seed_from_u64(seed),
@@ -141,6 +143,11 @@ impl TaskEnv {
 
     pub fn obs_dim(&self) -> usize {
         self.dim
+    }
+
+    /// The action's width: 3, 4 with `coordinated` (the reel speed).
+    pub fn action_dim(&self) -> usize {
+        self.action_dim
     }
 
     /// The current observation (length [`TaskEnv::obs_dim`]); zeros before the first reset.
@@ -288,22 +295,45 @@ impl TaskEnv {
     /// Writes the observation of `ep` into `obs`; false when a measured signal was not finite
     /// (the observation is clipped to its bounds anyway: see [`write_observation`]).
     fn write_obs(obs: &mut [f32], params: &TaskParams, pattern: &Pattern, ep: &Episode) -> bool {
+        let sim = ep.system.sim();
         let ground = params
             .observe_ground_station
-            .then(|| ep.system.sim().ground_measurements());
+            .then(|| sim.ground_measurements());
+        let link = params.coordinated.then(|| {
+            let gs = sim.ground_station();
+            StationLink {
+                tension_n: sim.tether().tension_n,
+                slide_position_m: gs.slide_position_m(),
+                slide_speed_m_s: gs.slide_speed_m_s(),
+            }
+        });
         write_observation(
             obs,
             &ep.meas,
             pattern.targets_xyz_m(),
             ep.target,
             ground.as_ref(),
+            link.as_ref(),
         )
     }
 
     /// The references (guidance) or inputs (surfaces) an action maps to, for inspection;
     /// the action is checked as [`TaskEnv::step`] checks it.
     pub fn command_of<T: ActionValue>(&self, action: &[T]) -> Result<Command, TaskError> {
-        Ok(Command::of_action(&self.params, &check_action(action)?))
+        Ok(Command::of_action(
+            &self.params,
+            &check_action(action, self.action_dim)?,
+        ))
+    }
+
+    /// The reel-speed reference (m/s at the line) an action commands, `None` when the task
+    /// does not let the agent drive the winch; the action is checked as [`TaskEnv::step`]
+    /// checks it.
+    pub fn reel_speed_of<T: ActionValue>(&self, action: &[T]) -> Result<Option<f64>, TaskError> {
+        Ok(reel_speed_of_action(
+            &self.params,
+            &check_action(action, self.action_dim)?,
+        ))
     }
 
     /// Advances one decision period: `decision_period_s / 0.02` control ticks, at each of which
@@ -312,7 +342,9 @@ impl TaskEnv {
     /// checked by [`check_action`]: finite (else an error, before anything moves), clipped to
     /// [-1, 1].
     pub fn step<T: ActionValue>(&mut self, action: &[T]) -> Result<StepOutcome, TaskError> {
-        let command = self.command_of(action)?;
+        let checked = check_action(action, self.action_dim)?;
+        let command = Command::of_action(&self.params, &checked);
+        let reel_speed_m_s = reel_speed_of_action(&self.params, &checked);
         let ticks = self.ticks_per_decision;
         let max_steps = self.max_steps;
         let Some(mut ep) = self.episode.take() else {
@@ -324,6 +356,18 @@ impl TaskEnv {
         }
         if let Command::Guidance(refs) = command {
             ep.refs = Some(refs);
+        }
+        // The reel speed is held for the decision period, like the flight components (a
+        // coordinated task's; otherwise the station's own law runs).
+        if let Some(v) = reel_speed_m_s {
+            // Finite by the action's check.
+            if ep.system.set_reel_speed_command(Some(v)).is_err() {
+                self.episode = Some(ep);
+                return Err(TaskError::InvalidAction {
+                    index: super::IDX_REEL_SPEED,
+                    action: format!("{action:?}"),
+                });
+            }
         }
         let mut acc = RewardAccumulator::default();
         let mut cause = None;

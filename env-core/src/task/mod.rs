@@ -33,20 +33,23 @@ use thiserror::Error;
 use crate::error::{Error as CoreError, ParamError};
 
 pub use action::{
-    ACTION_DIM, ActionValue, Command, action_names, check_action, normalized_to_range,
-    range_to_normalized,
+    ACTION_DIM, ActionValue, Command, IDX_REEL_SPEED, MAX_ACTION_DIM, action_dim, action_names,
+    check_action, normalized_to_range, range_to_normalized, reel_speed_of_action,
 };
 pub use env::{MAX_RESET_ATTEMPTS, MAX_TAKEOFF_S, StepOutcome, TaskEnv, TaskEnvSnapshot};
 pub use observation::{
-    IDX_TARGET_1, IDX_TARGET_2, IDX_ZONE, MAX_OBS_DIM, OBS_DIM_ONBOARD, OBS_DIM_WITH_GROUND,
+    IDX_SLIDE_POSITION, IDX_SLIDE_SPEED, IDX_STATION_TENSION, IDX_TARGET_1, IDX_TARGET_2,
+    IDX_TETHER_LENGTH, IDX_ZONE, MAX_OBS_DIM, OBS_DIM_COORDINATED, OBS_DIM_ONBOARD,
+    OBS_DIM_WITH_GROUND, ObservationLayout, StationLink, link_signals_from_observation,
     measurements_from_observation, obs_dim, observation_high, observation_low, observation_names,
 };
 pub use options::{MISSION_OPTION_KEYS, TASK_OPTION_KEYS, mission_config, task_config};
 pub use params::{
-    ActionMode, Envelope, FIGURE_EIGHT_ID, GuidanceRanges, SurfaceRanges, TAKEOFF_FIGURE_EIGHT_ID,
-    TASK_IDS, TaskKind, TaskParams, WindSpec,
+    ActionMode, COORDINATED_FIGURE_EIGHT_ID, Envelope, FIGURE_EIGHT_ID, GuidanceRanges,
+    ReelSpeedAction, SurfaceRanges, TAKEOFF_FIGURE_EIGHT_ID, TASK_IDS, TaskKind, TaskParams,
+    WindSpec,
 };
-pub use policy::{POLICY_STATE_DIM, ReferencePolicy, decode_state, encode_state};
+pub use policy::{POLICY_STATE_DIM, PolicyAction, ReferencePolicy, decode_state, encode_state};
 pub use reward::{REWARD_TERM_NAMES, RewardParams, RewardTerms};
 pub use spec::{ObservationComponent, TaskSpec};
 
@@ -123,3 +126,5 @@ pub enum TaskError {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_coordinated;

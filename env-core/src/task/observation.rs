@@ -19,18 +19,69 @@
 //! | 24 | (ground station) free tether length | m | [0, 200] |
 //! | 25 | (ground station) tether speed, positive paying out | m/s | [-50, 50] |
 //! | 26 | (ground station) spring compression | m | [0, 0.5] |
+//! | 27 | (coordinated) tether tension at the station | N | [0, 500] |
+//! | 28 | (coordinated) slide travel from its start | m | [-1, 20] |
+//! | 29 | (coordinated) slide speed | m/s | [-30, 30] |
+//!
+//! The layout ([`ObservationLayout`]) is the first 24, 27 or 30 of them: on board only, with
+//! the ground station (`observe_ground_station`), or the coordinated task's (`coordinated`:
+//! everything a link from the ground station would carry).
 
 use std::f32::consts::{FRAC_PI_2, PI};
 
-use crate::controller::Target;
+use super::params::TaskParams;
+use crate::controller::{LinkSignals, Target};
 use crate::measurements::{GroundMeasurements, OnboardMeasurements};
 
 /// Components without the ground station.
 pub const OBS_DIM_ONBOARD: usize = 24;
 /// Components with the ground station.
 pub const OBS_DIM_WITH_GROUND: usize = 27;
+/// Components of the coordinated task.
+pub const OBS_DIM_COORDINATED: usize = 30;
 /// The largest observation (for fixed buffers).
-pub const MAX_OBS_DIM: usize = OBS_DIM_WITH_GROUND;
+pub const MAX_OBS_DIM: usize = OBS_DIM_COORDINATED;
+
+/// Index of the free tether length (with the ground station).
+pub const IDX_TETHER_LENGTH: usize = 24;
+/// Index of the tension at the station (coordinated).
+pub const IDX_STATION_TENSION: usize = 27;
+/// Index of the slide's travel (coordinated).
+pub const IDX_SLIDE_POSITION: usize = 28;
+/// Index of the slide's speed (coordinated).
+pub const IDX_SLIDE_SPEED: usize = 29;
+
+/// Which components a task observes: a prefix of the table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ObservationLayout {
+    Onboard,
+    /// With the ground station's tether length, speed and spring compression.
+    Ground,
+    /// With the ground station's and the link's: tension at the station, slide travel and speed.
+    Coordinated,
+}
+
+impl ObservationLayout {
+    /// The layout of task parameters (`coordinated` wins over `observe_ground_station`).
+    pub fn of(params: &TaskParams) -> Self {
+        if params.coordinated {
+            Self::Coordinated
+        } else if params.observe_ground_station {
+            Self::Ground
+        } else {
+            Self::Onboard
+        }
+    }
+}
+
+/// The ground station's signals the coordinated observation adds (what a link carries).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StationLink {
+    /// Tether tension at the station (N): the load the tensioner and the drum feel.
+    pub tension_n: f64,
+    pub slide_position_m: f64,
+    pub slide_speed_m_s: f64,
+}
 
 /// Index of the first component of p^I - position.
 pub const IDX_TARGET_1: usize = 17;
@@ -68,39 +119,36 @@ const COMPONENTS: [(&str, &str, f32, f32); MAX_OBS_DIM] = [
     ("tether_length", "m", 0.0, 200.0),
     ("tether_speed", "m/s", -50.0, 50.0),
     ("spring_compression", "m", 0.0, 0.5),
+    ("station_tension", "N", 0.0, 500.0),
+    ("slide_position", "m", -1.0, 20.0),
+    ("slide_speed", "m/s", -30.0, 30.0),
 ];
 
-/// The observation's size for a task.
-pub fn obs_dim(observe_ground_station: bool) -> usize {
-    if observe_ground_station {
-        OBS_DIM_WITH_GROUND
-    } else {
-        OBS_DIM_ONBOARD
+/// The observation's size for a layout.
+pub fn obs_dim(layout: ObservationLayout) -> usize {
+    match layout {
+        ObservationLayout::Onboard => OBS_DIM_ONBOARD,
+        ObservationLayout::Ground => OBS_DIM_WITH_GROUND,
+        ObservationLayout::Coordinated => OBS_DIM_COORDINATED,
     }
 }
 
-/// (name, unit) of the first `dim` components.
-pub fn observation_names(observe_ground_station: bool) -> Vec<(&'static str, &'static str)> {
-    COMPONENTS[..obs_dim(observe_ground_station)]
+/// (name, unit) of the layout's components.
+pub fn observation_names(layout: ObservationLayout) -> Vec<(&'static str, &'static str)> {
+    COMPONENTS[..obs_dim(layout)]
         .iter()
         .map(|c| (c.0, c.1))
         .collect()
 }
 
-/// Lower bounds of the first `dim` components.
-pub fn observation_low(observe_ground_station: bool) -> Vec<f32> {
-    COMPONENTS[..obs_dim(observe_ground_station)]
-        .iter()
-        .map(|c| c.2)
-        .collect()
+/// Lower bounds of the layout's components.
+pub fn observation_low(layout: ObservationLayout) -> Vec<f32> {
+    COMPONENTS[..obs_dim(layout)].iter().map(|c| c.2).collect()
 }
 
-/// Upper bounds of the first `dim` components.
-pub fn observation_high(observe_ground_station: bool) -> Vec<f32> {
-    COMPONENTS[..obs_dim(observe_ground_station)]
-        .iter()
-        .map(|c| c.3)
-        .collect()
+/// Upper bounds of the layout's components.
+pub fn observation_high(layout: ObservationLayout) -> Vec<f32> {
+    COMPONENTS[..obs_dim(layout)].iter().map(|c| c.3).collect()
 }
 
 /// Writes the observation into `out` (length [`obs_dim`]), clipped to the bounds. A NaN
@@ -113,6 +161,7 @@ pub fn write_observation(
     targets_xyz_m: &[[f64; 3]; 2],
     active: Target,
     ground: Option<&GroundMeasurements>,
+    link: Option<&StationLink>,
 ) -> bool {
     let p = meas.position_xyz_m;
     let v = meas.velocity_xyz_m_s;
@@ -165,6 +214,11 @@ pub fn write_observation(
         put(25, g.tether_speed_m_s);
         put(26, g.spring_compression_m);
     }
+    if let Some(l) = link {
+        put(IDX_STATION_TENSION, l.tension_n);
+        put(IDX_SLIDE_POSITION, l.slide_position_m);
+        put(IDX_SLIDE_SPEED, l.slide_speed_m_s);
+    }
     finite
 }
 
@@ -211,6 +265,21 @@ pub fn measurements_from_observation(
     (meas, zone)
 }
 
+/// What the coordinated law reads from a coordinated observation (length
+/// [`OBS_DIM_COORDINATED`]): the aircraft's position and velocity and the station's signals.
+pub fn link_signals_from_observation(obs: &[f32], targets_xyz_m: &[[f64; 3]; 2]) -> LinkSignals {
+    let (meas, _) = measurements_from_observation(obs, targets_xyz_m);
+    let o = |i: usize| f64::from(obs[i]);
+    LinkSignals {
+        position_xyz_m: meas.position_xyz_m,
+        velocity_xyz_m_s: meas.velocity_xyz_m_s,
+        free_length_m: o(IDX_TETHER_LENGTH),
+        tension_n: o(IDX_STATION_TENSION),
+        slide_position_m: o(IDX_SLIDE_POSITION),
+        slide_speed_m_s: o(IDX_SLIDE_SPEED),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -219,7 +288,8 @@ mod tests {
 
     #[test]
     fn names_and_bounds_match_the_dimension_and_are_ordered() {
-        for g in [false, true] {
+        use ObservationLayout::{Coordinated, Ground, Onboard};
+        for g in [Onboard, Ground, Coordinated] {
             let (n, lo, hi) = (
                 observation_names(g),
                 observation_low(g),
@@ -233,13 +303,21 @@ mod tests {
                     .all(|(l, h)| l.is_finite() && h.is_finite() && l < h)
             );
         }
-        let names: Vec<_> = observation_names(true).iter().map(|c| c.0).collect();
+        let names: Vec<_> = observation_names(Coordinated).iter().map(|c| c.0).collect();
         let mut dedup = names.clone();
         dedup.sort_unstable();
         dedup.dedup();
         assert_eq!(dedup.len(), names.len(), "duplicate names");
         assert_eq!(names[IDX_TARGET_1], "target_1_rel_x");
         assert_eq!(names[IDX_ZONE], "active_zone");
+        assert_eq!(names[IDX_TETHER_LENGTH], "tether_length");
+        assert_eq!(names[IDX_STATION_TENSION], "station_tension");
+        assert_eq!(names[IDX_SLIDE_SPEED], "slide_speed");
+        // Each layout extends the one before.
+        assert_eq!(
+            observation_names(Ground)[..],
+            observation_names(Coordinated)[..27]
+        );
     }
 
     #[test]
@@ -250,9 +328,12 @@ mod tests {
             ..Default::default()
         };
         let mut out = [0.0f32; MAX_OBS_DIM];
-        let finite = write_observation(&mut out, &meas, &TARGETS, Target::P2, None);
+        let finite = write_observation(&mut out, &meas, &TARGETS, Target::P2, None, None);
         assert!(!finite);
-        let (lo, hi) = (observation_low(false), observation_high(false));
+        let (lo, hi) = (
+            observation_low(ObservationLayout::Onboard),
+            observation_high(ObservationLayout::Onboard),
+        );
         for i in 0..OBS_DIM_ONBOARD {
             assert!(
                 out[i].is_finite() && out[i] >= lo[i] && out[i] <= hi[i],
@@ -284,6 +365,7 @@ mod tests {
             &meas,
             &TARGETS,
             Target::P1,
+            None,
             None
         ));
         let (back, zone) = measurements_from_observation(&out, &TARGETS);

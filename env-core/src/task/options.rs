@@ -4,7 +4,7 @@
 use serde::Deserialize;
 use serde_json::{Map, Value};
 
-use super::params::{ActionMode, TaskParams, WindSpec};
+use super::params::{ActionMode, ReelSpeedAction, TaskParams, WindSpec};
 use super::reward::RewardParams;
 use crate::error::ParamError;
 use crate::mission::MissionParams;
@@ -13,12 +13,15 @@ use crate::sim::PlantKind;
 use crate::wind::{PRESET_NAMES, WindParams};
 
 /// The keyword options of the environments.
-pub const TASK_OPTION_KEYS: [&str; 9] = [
+pub const TASK_OPTION_KEYS: [&str; 12] = [
     "action_mode",
     "plant",
     "wind",
     "decision_period_s",
     "observe_ground_station",
+    "coordinated",
+    "reel_speed_action",
+    "coordinated_law",
     "episode_duration_s",
     "sensors",
     "params",
@@ -154,9 +157,17 @@ pub fn task_config(task_id: &str, options_json: &str) -> Result<TaskParams, Para
     if let Some(v) = opts.get("reward") {
         p.reward = deep_override::<RewardParams>("options.reward", &p.reward, v, "RewardParams")?;
     }
+    if let Some(v) = opts.get("coordinated_law") {
+        p.coordinated_law = deep_override(
+            "options.coordinated_law",
+            &p.coordinated_law,
+            v,
+            "CoordinatedWinchParams",
+        )?;
+    }
     for (key, v) in &opts {
         match key.as_str() {
-            "params" | "reward" => {}
+            "params" | "reward" | "coordinated_law" => {}
             "action_mode" => {
                 let allowed = format!("one of {:?}", ActionMode::NAMES);
                 p.action_mode = match as_str(key, v, &allowed)? {
@@ -182,6 +193,19 @@ pub fn task_config(task_id: &str, options_json: &str) -> Result<TaskParams, Para
                 p.observe_ground_station = v.as_bool().ok_or_else(|| {
                     ParamError::new("options.observe_ground_station", v, "a bool")
                 })?;
+            }
+            "coordinated" => {
+                p.coordinated = v
+                    .as_bool()
+                    .ok_or_else(|| ParamError::new("options.coordinated", v, "a bool"))?;
+            }
+            "reel_speed_action" => {
+                let allowed = format!("one of {:?}", ReelSpeedAction::NAMES);
+                p.reel_speed_action = match as_str(key, v, &allowed)? {
+                    "commanded" => ReelSpeedAction::Commanded,
+                    "ignored" => ReelSpeedAction::Ignored,
+                    _ => return Err(ParamError::new("options.reel_speed_action", v, allowed)),
+                };
             }
             "episode_duration_s" => p.episode_duration_s = as_f64(key, v, "s")?,
             "sensors" => p.sensors = sensors_option(key, v)?,

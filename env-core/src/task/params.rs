@@ -10,7 +10,7 @@ use serde_json::Value;
 
 use super::env::MAX_TAKEOFF_S;
 use super::reward::RewardParams;
-use crate::controller::{CONTROL_PERIOD_S, Phase};
+use crate::controller::{CONTROL_PERIOD_S, CoordinatedWinchParams, Phase};
 use crate::error::{ParamError, check_positive, check_range};
 use crate::mission::MissionParams;
 use crate::rng::SimRng;
@@ -22,8 +22,16 @@ use crate::wind::{PRESET_NAMES, WindParams};
 pub const FIGURE_EIGHT_ID: &str = "tetherfly/FigureEight-v1";
 /// Registered id of the whole mission from standstill on the slide.
 pub const TAKEOFF_FIGURE_EIGHT_ID: &str = "tetherfly/TakeoffFigureEight-v1";
+/// Registered id of the figure-of-eight with the winch's reel speed in the agent's action and the
+/// ground station's state in its observation (`coordinated`: issue 17, the paper's "coordinated
+/// control of the aircraft and of the ground station").
+pub const COORDINATED_FIGURE_EIGHT_ID: &str = "tetherfly/CoordinatedFigureEight-v1";
 /// Every registered id, in registration order.
-pub const TASK_IDS: [&str; 2] = [FIGURE_EIGHT_ID, TAKEOFF_FIGURE_EIGHT_ID];
+pub const TASK_IDS: [&str; 3] = [
+    FIGURE_EIGHT_ID,
+    TAKEOFF_FIGURE_EIGHT_ID,
+    COORDINATED_FIGURE_EIGHT_ID,
+];
 
 /// Tolerance on "a multiple of the control period" (s).
 const PERIOD_MULTIPLE_TOL_S: f64 = 1e-9;
@@ -74,6 +82,22 @@ pub enum ActionMode {
 
 impl ActionMode {
     pub const NAMES: [&'static str; 2] = ["guidance", "surfaces"];
+}
+
+/// What a coordinated task does with the action's reel-speed component.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReelSpeedAction {
+    /// The winch's speed loop tracks it (the coordinated system).
+    #[default]
+    Commanded,
+    /// The station's own spring-zone law sets the winch's reference and the component is
+    /// ignored: the paper's decoupled system in the coordinated task's spaces, for comparison.
+    Ignored,
+}
+
+impl ReelSpeedAction {
+    pub const NAMES: [&'static str; 2] = ["commanded", "ignored"];
 }
 
 /// The wind of an episode.
@@ -372,8 +396,21 @@ pub struct TaskParams {
     /// [0.02, 1.0]. (default: 0.1)
     pub decision_period_s: f64,
     /// Append the ground station's tether length, tether speed and spring compression to the
-    /// observation. (default: false, the paper's decoupled design)
+    /// observation. (default: false, the paper's decoupled design; implied by `coordinated`)
     pub observe_ground_station: bool,
+    /// The coordinated system: a fourth action component, the winch's reel-speed reference
+    /// (-1 .. 1 onto the winch's range, [`TaskParams::reel_speed_range_m_s`]), and the ground
+    /// station's state in the observation (its tether length, speed and spring compression, the
+    /// tension at the station, the slide's travel and speed). (default: false; true for
+    /// CoordinatedFigureEight-v1)
+    pub coordinated: bool,
+    /// With `coordinated`: whether the winch tracks the reel-speed component (`commanded`) or
+    /// the station's spring-zone law runs and the component is ignored (`ignored`: the paper's
+    /// decoupled system in the same spaces). (default: commanded)
+    pub reel_speed_action: ReelSpeedAction,
+    /// The coordinated reference law's gains (the reference policy's reel speed with
+    /// `coordinated`; docs/controller.md, "Coordinated ground station").
+    pub coordinated_law: CoordinatedWinchParams,
     /// Episode length (s), counted from the agent's first decision; the episode is truncated
     /// after ceil(episode_duration_s / decision_period_s) steps. (default: 120 for figure_eight,
     /// 150 for takeoff_figure_eight)
@@ -408,6 +445,9 @@ impl TaskParams {
             wind: WindSpec::Random,
             decision_period_s: 0.1,
             observe_ground_station: false,
+            coordinated: false,
+            reel_speed_action: ReelSpeedAction::Commanded,
+            coordinated_law: CoordinatedWinchParams::default(),
             episode_duration_s: kind.default_episode_duration_s(),
             sensors: SensorParams::default(),
             mission: MissionParams::default(),
@@ -423,12 +463,27 @@ impl TaskParams {
         match id {
             FIGURE_EIGHT_ID => Ok(Self::new(TaskKind::FigureEight)),
             TAKEOFF_FIGURE_EIGHT_ID => Ok(Self::new(TaskKind::TakeoffFigureEight)),
+            COORDINATED_FIGURE_EIGHT_ID => Ok(Self {
+                coordinated: true,
+                ..Self::new(TaskKind::FigureEight)
+            }),
             other => Err(ParamError::new(
                 "task_id",
                 format!("{other:?}"),
                 format!("one of {TASK_IDS:?}"),
             )),
         }
+    }
+
+    /// The range the reel-speed action component maps onto (m/s at the line, positive paying
+    /// out): the winch's, +- its rated speed times the drum radius.
+    pub fn reel_speed_range_m_s(&self) -> [f64; 2] {
+        self.mission.sim.ground_station.winch.reel_speed_range_m_s()
+    }
+
+    /// Whether the agent's reel-speed component drives the winch.
+    pub fn commands_reel_speed(&self) -> bool {
+        self.coordinated && self.reel_speed_action == ReelSpeedAction::Commanded
     }
 
     /// Control ticks (50 Hz samples) per decision.
@@ -444,8 +499,10 @@ impl TaskParams {
     }
 
     /// The mission the episode simulates: `mission` with the task's plant and sensors (the
-    /// wind is set per episode).
+    /// wind is set per episode); `observe_ground_station` set when `coordinated`.
     pub fn normalized(mut self) -> Self {
+        // The coordinated observation extends the ground station's.
+        self.observe_ground_station |= self.coordinated;
         self.mission.sim.plant = self.plant;
         self.mission.sim.sensors = self.sensors.clone();
         self
@@ -559,6 +616,15 @@ impl TaskParams {
         self.guidance.validate()?;
         self.surfaces.validate()?;
         self.envelope.validate()?;
+        self.coordinated_law.validate("coordinated_law")?;
+        if !self.coordinated && self.reel_speed_action != ReelSpeedAction::Commanded {
+            return Err(ParamError::new(
+                "reel_speed_action",
+                "\"ignored\"",
+                "\"commanded\" (the default) unless `coordinated` is true: without it the \
+                 action has no reel-speed component",
+            ));
+        }
         self.check_episode_fits()
     }
 

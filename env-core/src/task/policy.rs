@@ -11,21 +11,45 @@
 //!   (saturating: a reference outside the range is clipped to it);
 //! - in surfaces mode runs the low level (eqs. 10-15) too and normalises its inputs.
 //!
+//! In a coordinated task (`coordinated`) the policy's fourth component is the reel speed: with
+//! `reel_speed_action = commanded` the coordinated law ([`CoordinatedWinchLaw`]) on the
+//! observation's link signals, normalised with the winch's range; with `ignored` 0 (the
+//! station's spring-zone law drives the winch: the paper's decoupled system).
+//!
 //! The low level is memoryless with the default `reference_rate = disturbance`; with
 //! `backward_difference` the policy's low level has no previous reference (rate term zero),
 //! because the policy's state is only the high level's memory.
 
-use super::observation::{measurements_from_observation, obs_dim};
+use super::action::{IDX_REEL_SPEED, MAX_ACTION_DIM, action_dim};
+use super::observation::{
+    ObservationLayout, link_signals_from_observation, measurements_from_observation, obs_dim,
+};
 use super::params::{ActionMode, GuidanceRanges, SurfaceRanges, TaskKind, TaskParams};
 use super::{TaskError, range_to_normalized};
 use crate::controller::{
-    CONTROL_PERIOD_S, HighLevelController, HighLevelState, LowLevelController, Phase, Target,
-    TurnSense,
+    CONTROL_PERIOD_S, CoordinatedWinchLaw, HighLevelController, HighLevelState, LowLevelController,
+    Phase, Target, TurnSense,
 };
 use crate::measurements::ControlInputs;
 
 /// Size of the encoded state of one environment: (phase code, active target code, latch code).
 pub const POLICY_STATE_DIM: usize = 3;
+
+/// One action of the policy: the task's width of components (3, or 4 with `coordinated`),
+/// read as a slice (`env.step(&action)`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PolicyAction {
+    values: [f32; MAX_ACTION_DIM],
+    len: usize,
+}
+
+impl std::ops::Deref for PolicyAction {
+    type Target = [f32];
+
+    fn deref(&self) -> &[f32] {
+        &self.values[..self.len]
+    }
+}
 
 /// The reference policy for one task configuration.
 #[derive(Debug, Clone)]
@@ -36,7 +60,10 @@ pub struct ReferencePolicy {
     surfaces: SurfaceRanges,
     high: HighLevelController,
     low: LowLevelController,
+    /// The coordinated law and the winch's range, when the policy commands the reel speed.
+    winch: Option<(CoordinatedWinchLaw, [f64; 2])>,
     dim: usize,
+    action_dim: usize,
 }
 
 impl ReferencePolicy {
@@ -50,12 +77,29 @@ impl ReferencePolicy {
             surfaces: params.surfaces,
             high: HighLevelController::new(&c.high)?,
             low: LowLevelController::new(&c.low)?,
-            dim: obs_dim(params.observe_ground_station),
+            winch: params.commands_reel_speed().then(|| {
+                let sim = &params.mission.sim;
+                let range = params.reel_speed_range_m_s();
+                let law = CoordinatedWinchLaw::new(
+                    &params.coordinated_law,
+                    sim.takeoff_course_rad,
+                    sim.launcher.rail_height_m,
+                    range,
+                );
+                (law, range)
+            }),
+            dim: obs_dim(ObservationLayout::of(&params)),
+            action_dim: action_dim(params.coordinated),
         })
     }
 
     pub fn obs_dim(&self) -> usize {
         self.dim
+    }
+
+    /// The action's width (4 in a coordinated task).
+    pub fn action_dim(&self) -> usize {
+        self.action_dim
     }
 
     /// The memory at an episode's first observation: waiting on the slide for the take-off
@@ -76,16 +120,17 @@ impl ReferencePolicy {
         }
     }
 
-    /// The action for one observation; updates `state`.
-    pub fn act(&self, obs: &[f32], state: &mut HighLevelState) -> [f32; 3] {
-        let (meas, _) = measurements_from_observation(obs, self.high.pattern().targets_xyz_m());
+    /// The action for one observation ([`Self::action_dim`] components); updates `state`.
+    pub fn act(&self, obs: &[f32], state: &mut HighLevelState) -> PolicyAction {
+        let targets = self.high.pattern().targets_xyz_m();
+        let (meas, _) = measurements_from_observation(obs, targets);
         // A copy of the configured controller per call: the policy itself holds no episode
         // state, so one instance serves any number of environments (and threads).
         let mut high = self.high.clone();
         high.set_state(*state);
         let out = high.update(&meas);
         *state = high.state();
-        match self.mode {
+        let flight = match self.mode {
             ActionMode::Guidance => {
                 let g = &self.guidance;
                 [
@@ -107,6 +152,16 @@ impl ReferencePolicy {
                     range_to_normalized(u.thrust_n, s.thrust_n),
                 ]
             }
+        };
+        let mut values = [0.0f32; MAX_ACTION_DIM];
+        values[..3].copy_from_slice(&flight);
+        if let Some((law, range)) = &self.winch {
+            let link = link_signals_from_observation(obs, targets);
+            values[IDX_REEL_SPEED] = range_to_normalized(law.reel_speed_m_s(&link), *range);
+        }
+        PolicyAction {
+            values,
+            len: self.action_dim,
         }
     }
 
@@ -132,7 +187,8 @@ impl ReferencePolicy {
             }
         };
         check("observations", n * self.dim, obs.len())?;
-        check("actions", n * 3, actions.len())?;
+        let width = self.action_dim;
+        check("actions", n * width, actions.len())?;
         if let Some(starts) = episode_start {
             check("episode_start", n, starts.len())?;
         }
@@ -142,7 +198,7 @@ impl ReferencePolicy {
                 *state = self.initial_state(o);
             }
             let a = self.act(o, state);
-            actions[i * 3..i * 3 + 3].copy_from_slice(&a);
+            actions[i * width..(i + 1) * width].copy_from_slice(&a);
         }
         Ok(())
     }

@@ -3,8 +3,10 @@
 //! and bounds, the action's per mode, the episode's length in steps and seconds, and the names
 //! of the reward terms, termination causes and phases.
 
-use super::action::{ACTION_DIM, action_names};
-use super::observation::{obs_dim, observation_high, observation_low, observation_names};
+use super::action::action_names;
+use super::observation::{
+    ObservationLayout, obs_dim, observation_high, observation_low, observation_names,
+};
 use super::params::{ActionMode, TaskKind, TaskParams};
 use super::reward::REWARD_TERM_NAMES;
 use super::{TaskError, TerminationCause};
@@ -26,9 +28,10 @@ pub struct TaskSpec {
     pub action_mode: ActionMode,
     /// The observation, in order (float32, finite bounds).
     pub observation: Vec<ObservationComponent>,
-    /// (name, unit) of the action's components in this task's mode: the physical values that
-    /// -1 .. 1 map to. Every action component lies in [-1, 1] (float32).
-    pub action: [(&'static str, &'static str); ACTION_DIM],
+    /// (name, unit) of the action's components in this task's mode (three, four with
+    /// `coordinated`): the physical values that -1 .. 1 map to. Every action component lies
+    /// in [-1, 1] (float32).
+    pub action: Vec<(&'static str, &'static str)>,
     /// Decisions per episode before truncation: ceil(episode_duration_s / decision_period_s).
     pub max_episode_steps: u64,
     pub decision_period_s: f64,
@@ -55,7 +58,7 @@ impl TaskSpec {
     /// `TaskEnv::new`).
     pub fn new(params: &TaskParams) -> Result<Self, TaskError> {
         let p = params.checked()?;
-        let g = p.observe_ground_station;
+        let g = ObservationLayout::of(&p);
         let (names, low, high) = (
             observation_names(g),
             observation_low(g),
@@ -74,7 +77,7 @@ impl TaskSpec {
             kind: p.kind,
             action_mode: p.action_mode,
             observation,
-            action: action_names(p.action_mode),
+            action: action_names(p.action_mode, p.coordinated),
             max_episode_steps: p.max_episode_steps(),
             decision_period_s: p.decision_period_s,
             episode_duration_s: p.episode_duration_s,
@@ -93,12 +96,18 @@ impl TaskSpec {
     pub fn obs_dim(&self) -> usize {
         self.observation.len()
     }
+
+    pub fn action_dim(&self) -> usize {
+        self.action.len()
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::task::{FIGURE_EIGHT_ID, TAKEOFF_FIGURE_EIGHT_ID, TaskEnv, task_config};
+    use crate::task::{
+        COORDINATED_FIGURE_EIGHT_ID, FIGURE_EIGHT_ID, TAKEOFF_FIGURE_EIGHT_ID, TaskEnv, task_config,
+    };
 
     #[test]
     fn the_spec_is_what_an_env_of_the_same_parameters_has() {
@@ -109,13 +118,16 @@ mod tests {
                 r#"{"observe_ground_station": true, "action_mode": "surfaces",
                     "decision_period_s": 0.04, "episode_duration_s": 30}"#,
             ),
+            (COORDINATED_FIGURE_EIGHT_ID, "{}"),
+            (TAKEOFF_FIGURE_EIGHT_ID, r#"{"coordinated": true}"#),
         ] {
             let p = task_config(id, opts).unwrap();
             let spec = TaskSpec::new(&p).unwrap();
             let env = TaskEnv::new(&p, 0).unwrap();
             assert_eq!(spec.obs_dim(), env.obs_dim());
             assert_eq!(spec.max_episode_steps, env.params().max_episode_steps());
-            assert_eq!(spec.action, action_names(p.action_mode));
+            assert_eq!(spec.action, action_names(p.action_mode, p.coordinated));
+            assert_eq!(spec.action_dim(), env.action_dim());
             assert!(spec.observation.iter().all(|c| c.low < c.high));
         }
         let p = task_config(TAKEOFF_FIGURE_EIGHT_ID, r#"{"decision_period_s": 0.04}"#).unwrap();

@@ -78,8 +78,9 @@ fn observation_stays_within_bounds_and_reward_is_the_sum_of_its_terms() {
     )
     .unwrap();
     let mut env = TaskEnv::new(&p, 3).unwrap();
-    let (lo, hi) = (observation_low(true), observation_high(true));
-    assert_eq!(observation_names(true).len(), env.obs_dim());
+    let layout = ObservationLayout::Ground;
+    let (lo, hi) = (observation_low(layout), observation_high(layout));
+    assert_eq!(observation_names(layout).len(), env.obs_dim());
     assert_eq!(env.obs_dim(), OBS_DIM_WITH_GROUND);
     let mut rng = sim_rng(9);
     let mut steps = 0;

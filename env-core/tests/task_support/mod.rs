@@ -32,9 +32,11 @@ pub fn fly(p: &TaskParams, seed: u64, reference: bool, record: bool) -> Episode 
     let mut ret = 0.0;
     loop {
         let a = if reference {
-            policy.act(env.observation(), &mut state)
+            policy.act(env.observation(), &mut state).to_vec()
         } else {
-            std::array::from_fn(|_| rng.random_range(-1.0f32..=1.0))
+            (0..env.action_dim())
+                .map(|_| rng.random_range(-1.0f32..=1.0))
+                .collect()
         };
         let out = env.step(&a).unwrap();
         ret += out.reward;

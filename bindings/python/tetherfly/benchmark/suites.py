@@ -18,19 +18,28 @@ import math
 from typing import Any
 
 from tetherfly import _core
-from tetherfly._config import FIGURE_EIGHT_ID, TAKEOFF_FIGURE_EIGHT_ID, task_config
+from tetherfly._config import (
+    COORDINATED_FIGURE_EIGHT_ID,
+    FIGURE_EIGHT_ID,
+    TAKEOFF_FIGURE_EIGHT_ID,
+    task_config,
+)
 from tetherfly._core import ParameterError
 from tetherfly.benchmark.seeds import held_out
 
 #: Semantic version of the protocol: the major version changes when a suite or a metric
 #: changes meaning, the minor one when one is added. The content hash in ``protocol_version()``
 #: changes with any edit of the suites, the metrics' version or the model whatever this says.
-PROTOCOL_SEMVER = "2.0.0"
+PROTOCOL_SEMVER = "2.1.0"
 #: Version of the metric definitions and of their aggregation rules (docs/benchmark.md).
 METRICS_VERSION = 3
 
 #: The tasks a suite runs on, by the name ``evaluate`` and the CLI take.
-TASKS = {"figure-eight": FIGURE_EIGHT_ID, "takeoff": TAKEOFF_FIGURE_EIGHT_ID}
+TASKS = {
+    "figure-eight": FIGURE_EIGHT_ID,
+    "takeoff": TAKEOFF_FIGURE_EIGHT_ID,
+    "coordinated": COORDINATED_FIGURE_EIGHT_ID,
+}
 #: Episodes per scenario: the paper's 14 flights per condition (Sec. IV).
 EPISODES_PER_SCENARIO = 14
 #: The ``hard`` suite's scenarios and the core's stronger presets they fly in (mean winds beyond
@@ -121,11 +130,30 @@ def _group(seeds: list[int], wind: dict[str, Any], **options: Any) -> dict[str, 
     return {"options": {"wind": wind, "sensors": "prototype", **options}, "seeds": seeds}
 
 
+def _coordinated(
+    scenarios: list[dict[str, Any]], offset: int, reel_speed_action: str
+) -> list[dict[str, Any]]:
+    """``scenarios`` as the coordinated system flies them (the option ``coordinated`` on
+    whichever task runs them, ``reel_speed_action`` as given), on their own held-out seeds:
+    the seeds of ``scenarios`` shifted by ``offset``."""
+    out = copy.deepcopy(scenarios)
+    for scenario in out:
+        for group in scenario["groups"]:
+            group["options"].update(coordinated=True, reel_speed_action=reel_speed_action)
+            group["seeds"] = [s + offset for s in group["seeds"]]
+    return out
+
+
+#: The coordinated suites' seeds: the paper's and the hard suites' shifted by this (held out,
+#: disjoint from theirs, which use offsets below 8000).
+COORDINATED_SEED_OFFSET = 10_000
+
+
 def _build_suites() -> dict[str, list[dict[str, Any]]]:
     course = _takeoff_course_rad()
     half = EPISODES_PER_SCENARIO // 2
     side, hard_side = paper_wind("side"), hard_wind("side-strong")
-    return {
+    suites = {
         # The paper's test conditions (Sec. IV), 14 episodes each like its 14 flights, with the
         # prototype's sensors (noise and per-run biases) and gusts aloft in every test.
         "paper": [
@@ -182,6 +210,14 @@ def _build_suites() -> dict[str, list[dict[str, Any]]]:
             },
         ],
     }
+    # The coordinated system (issue 17): the paper's winds and the hard ones, with the winch's
+    # reel speed in the action and the station's state in the observation; the same scenarios
+    # with the reel speed ignored are the paper's decoupled system on the same seeds, the
+    # baseline the coordinated reference is compared with (docs/benchmark.md).
+    both = suites["paper"] + suites["hard"]
+    suites["coordinated"] = _coordinated(both, COORDINATED_SEED_OFFSET, "commanded")
+    suites["coordinated-decoupled"] = _coordinated(both, COORDINATED_SEED_OFFSET, "ignored")
+    return suites
 
 
 #: Scenario suites: name -> list of scenarios {"name", "groups": [{"options", "seeds"}]}.
