@@ -30,8 +30,13 @@ def _rollout(env: gym.Env, seed: int, actions: np.ndarray) -> tuple[list, list, 
     return observations, rewards, infos
 
 
-def _actions(seed: int, n: int = N_STEPS) -> np.ndarray:
-    return np.random.default_rng(seed).uniform(-0.3, 0.3, size=(n, 3)).astype(np.float32)
+def _actions(seed: int, n: int = N_STEPS, width: int = 3) -> np.ndarray:
+    """``n`` small random actions of ``width`` entries (4 for a coordinated task)."""
+    return np.random.default_rng(seed).uniform(-0.3, 0.3, size=(n, width)).astype(np.float32)
+
+
+def _width(env_id: str) -> int:
+    return int(gym.spec(env_id).make().action_space.shape[0])
 
 
 @pytest.mark.parametrize("plant", PLANTS)
@@ -44,7 +49,7 @@ def test_reward_is_the_sum_of_its_terms_and_types_are_python(
     obs, info = env.reset(seed=3)
     assert isinstance(info, dict)
     assert obs.dtype == np.float32 and obs.shape == env.observation_space.shape
-    for a in _actions(3):
+    for a in _actions(3, width=env.action_space.shape[0]):
         obs, reward, terminated, truncated, info = env.step(a)
         assert type(reward) is float and type(terminated) is bool and type(truncated) is bool
         assert obs.dtype == np.float32 and np.all(np.isfinite(obs))
@@ -61,7 +66,7 @@ def test_reward_is_the_sum_of_its_terms_and_types_are_python(
 def test_same_seed_and_actions_give_identical_observations(
     make_env, env_id: str, plant: str
 ) -> None:
-    actions = _actions(7)
+    actions = _actions(7, width=_width(env_id))
     run_a = _rollout(make_env(env_id, plant=plant), 42, actions)
     run_b = _rollout(make_env(env_id, plant=plant), 42, actions)
     assert len(run_a[0]) == len(run_b[0])
@@ -82,7 +87,7 @@ def test_reset_without_seed_continues_deterministically(make_env, env_id: str) -
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_different_seeds_give_different_rollouts(make_env, env_id: str, plant: str) -> None:
     # The default wind is "random": a new wind (and turbulence) per seed.
-    actions = _actions(7, 50)
+    actions = _actions(7, 50, _width(env_id))
     obs_a = np.array(_rollout(make_env(env_id, plant=plant), 1, actions)[0])
     obs_b = np.array(_rollout(make_env(env_id, plant=plant), 2, actions)[0])
     n = min(len(obs_a), len(obs_b))
@@ -119,7 +124,7 @@ def test_out_of_range_actions_are_clipped(make_env) -> None:
 def test_render_returns_uint8_frames(make_env, env_id: str) -> None:
     env = make_env(env_id, render_mode="rgb_array", plant="simplified")
     env.reset(seed=0)
-    for a in _actions(0, 20):
+    for a in _actions(0, 20, env.action_space.shape[0]):
         if any(env.step(a)[2:4]):
             break
     frame = env.render()

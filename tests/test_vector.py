@@ -13,10 +13,11 @@ from gymnasium.vector import AutoresetMode
 
 import tetherfly
 
-ENV_IDS = [tetherfly.FIGURE_EIGHT_ID, tetherfly.TAKEOFF_FIGURE_EIGHT_ID]
+ENV_IDS = list(tetherfly._core.TASK_IDS)
 VECTOR_CLASSES = {
     tetherfly.FIGURE_EIGHT_ID: "tetherfly.vector:FigureEightVectorEnv",
     tetherfly.TAKEOFF_FIGURE_EIGHT_ID: "tetherfly.vector:TakeoffFigureEightVectorEnv",
+    tetherfly.COORDINATED_FIGURE_EIGHT_ID: "tetherfly.vector:CoordinatedFigureEightVectorEnv",
 }
 # Random surfaces leave the envelope within about 2 s; 2 s episodes also truncate.
 QUICK = {"action_mode": "surfaces", "plant": "simplified", "episode_duration_s": 2.0}
@@ -67,7 +68,12 @@ def test_make_vec_equals_single_envs(env_id: str, mode: AutoresetMode) -> None:
     rng = np.random.default_rng(0)
     ends = {"terminated": 0, "truncated": 0}
     for k in range(60):
-        actions = rng.uniform(-1.0, 1.0, (n, 3)).astype(np.float32)
+        actions = rng.uniform(-1.0, 1.0, vec.action_space.shape).astype(np.float32)
+        if actions.shape[1] == 4:
+            # A coordinated task: sub-env 0 pays out about as fast as the aircraft flies
+            # (12.5 m/s); a random reel speed snaps the line within the 2 s, so only it
+            # truncates.
+            actions[0, 3] = 0.6
         out, ref_out = vec.step(actions), ref.step(actions)
         for name, a, b in zip(
             ("obs", "reward", "term", "trunc", "info"), out, ref_out, strict=True
