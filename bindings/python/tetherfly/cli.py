@@ -128,11 +128,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="the policies' action mode (default: the one their training recorded, else the "
         "task's, guidance)",
     )
-    ev.add_argument("--suite", default="paper", help="suite: paper or hard (default: paper)")
+    ev.add_argument(
+        "--suite",
+        default="paper",
+        help="suite: paper, hard, coordinated or coordinated-decoupled (default: paper)",
+    )
     ev.add_argument(
         "--task",
         default="figure-eight",
-        choices=("figure-eight", "takeoff"),
+        choices=("figure-eight", "takeoff", "coordinated"),
         help="task (default: figure-eight)",
     )
     ev.add_argument(
