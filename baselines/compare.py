@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
         policies.append("random")
     args.out.mkdir(parents=True, exist_ok=True)
     comparisons = run(
-        policies, args.suite or list(bm.SUITES), args.task, args.reps, args.algo, args.out
+        policies, args.suite or list(bm.README_SUITES), args.task, args.reps, args.algo, args.out
     )
     parts = ["# Benchmark comparison", "", bm.report.readme_table(comparisons)]
     for suite, comparison in comparisons.items():

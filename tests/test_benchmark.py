@@ -188,7 +188,7 @@ def test_the_readme_table_is_reproduced_from_the_shipped_files():
     documented = text.split("<!-- benchmark-table:begin -->\n")[1].split(
         "<!-- benchmark-table:end -->"
     )[0]
-    comparisons = compare.run([str(compare.SHIPPED), "random"], list(bm.SUITES))
+    comparisons = compare.run([str(compare.SHIPPED), "random"], list(bm.README_SUITES))
     assert bm.readme_table(comparisons) == documented, (
         "docs/benchmark.md's table is stale: regenerate it with "
         "python baselines/compare.py --random"

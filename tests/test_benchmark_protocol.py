@@ -40,10 +40,15 @@ def _load(name: str):
 # -- seeds ---------------------------------------------------------------------------------------
 
 
+def _suite_seeds(name: str) -> list[int]:
+    return [s for sc in bm.SUITES[name] for g in sc["groups"] for s in g["seeds"]]
+
+
 def test_every_suite_seed_is_held_out_and_distinct():
-    seeds = [
-        s for suite in bm.SUITES.values() for sc in suite for g in sc["groups"] for s in g["seeds"]
-    ]
+    # The decoupled baseline of the coordinated suite flies its seeds, episode for episode.
+    paired = "coordinated-decoupled"
+    assert _suite_seeds(paired) == _suite_seeds("coordinated")
+    seeds = [s for name in bm.SUITES if name != paired for s in _suite_seeds(name)]
     assert all(bm.is_held_out(s) for s in seeds)
     assert len(set(seeds)) == len(seeds)
     assert min(seeds) >= bm.HELD_OUT_SEED_START == 2**63

@@ -60,6 +60,7 @@ from tetherfly.benchmark.stats import (
 from tetherfly.benchmark.suites import (
     METRICS_VERSION,
     PROTOCOL_SEMVER,
+    README_SUITES,
     SUITES,
     TASKS,
     get_suite,
@@ -77,6 +78,7 @@ __all__ = [
     "METRICS_VERSION",
     "PROTOCOL_SEMVER",
     "README_METRICS",
+    "README_SUITES",
     "SUITES",
     "TABLE_METRICS",
     "TASKS",

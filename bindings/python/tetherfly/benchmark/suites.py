@@ -222,6 +222,9 @@ def _build_suites() -> dict[str, list[dict[str, Any]]]:
 
 #: Scenario suites: name -> list of scenarios {"name", "groups": [{"options", "seeds"}]}.
 SUITES: dict[str, list[dict[str, Any]]] = _build_suites()
+#: The suites of the README table and of ``baselines/compare.py`` by default: the task's own
+#: (the coordinated ones need a policy of the coordinated spaces).
+README_SUITES = ("paper", "hard")
 
 
 def protocol_content(suites: dict[str, list[dict[str, Any]]] | None = None) -> dict[str, Any]:
