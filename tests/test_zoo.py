@@ -52,8 +52,18 @@ def experiment_manager() -> Iterator[Any]:
             module.TimeLimit = cls
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac"])
-@pytest.mark.parametrize("env_id", [tetherfly.FIGURE_EIGHT_ID, tetherfly.TAKEOFF_FIGURE_EIGHT_ID])
+@pytest.mark.parametrize(
+    ("algo", "env_id"),
+    [
+        *(
+            (algo, env_id)
+            for algo in ("ppo", "sac")
+            for env_id in (tetherfly.FIGURE_EIGHT_ID, tetherfly.TAKEOFF_FIGURE_EIGHT_ID)
+        ),
+        # The coordinated task's bounded PPO attempt (issue 17; docs/benchmark.md).
+        ("ppo", tetherfly.COORDINATED_FIGURE_EIGHT_ID),
+    ],
+)
 def test_the_zoo_builds_each_entry_on_the_native_batch(
     tmp_path: Path, experiment_manager, algo, env_id
 ) -> None:
