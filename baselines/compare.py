@@ -91,7 +91,7 @@ def main(argv: list[str] | None = None) -> int:
         policies.append("random")
     args.out.mkdir(parents=True, exist_ok=True)
     comparisons = run(
-        policies, args.suite or list(bm.SUITES), args.task, args.reps, args.algo, args.out
+        policies, args.suite or list(bm.README_SUITES), args.task, args.reps, args.algo, args.out
     )
     table = bm.report.readme_table(comparisons)
     if args.write_docs:

@@ -190,7 +190,7 @@ def test_the_readme_table_is_reproduced_from_the_shipped_files():
     assert spec is not None and spec.loader is not None
     compare = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(compare)
-    comparisons = compare.run([str(compare.SHIPPED), "random"], list(bm.SUITES))
+    comparisons = compare.run([str(compare.SHIPPED), "random"], list(bm.README_SUITES))
     table = bm.readme_table(comparisons)
     for path in compare.TABLE_FILES:
         assert compare.documented_table(path) == table, (

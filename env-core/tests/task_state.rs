@@ -144,7 +144,7 @@ fn a_state_of_another_configuration_or_version_is_refused_and_changes_nothing() 
     // A log that does not replay (an action past the episode's end) is refused by name.
     let mut log = snap.without_copy();
     let episode = log.episode.as_mut().unwrap();
-    episode.actions = vec![[0.0; 3]; 2000];
+    episode.actions = vec![[0.0; tetherfly_core::task::MAX_ACTION_DIM]; 2000];
     let e = a.restore(&log).unwrap_err();
     assert!(e.to_string().contains("state.episode"), "{e}");
     assert_eq!(a.steps(), 1, "unchanged after a refused state");

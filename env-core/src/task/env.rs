@@ -3,8 +3,8 @@
 use rand::{Rng, SeedableRng};
 use serde_json::Value;
 
-use super::action::{ActionValue, Command, check_action};
-use super::observation::{MAX_OBS_DIM, obs_dim, write_observation};
+use super::action::{ActionValue, Command, action_dim, check_action, reel_speed_of_action};
+use super::observation::{MAX_OBS_DIM, ObservationLayout, StationLink, obs_dim, write_observation};
 use super::params::{TaskKind, TaskParams};
 use super::reward::{
     MAX_ALTITUDE_ERROR_M, MAX_EXCESS_LINE_M, MAX_EXCESS_TWIST_TURNS, MAX_PROGRESS_SPEED_M_S,
@@ -114,6 +114,7 @@ pub struct TaskEnv {
     ticks_per_decision: u32,
     max_steps: u64,
     dim: usize,
+    action_dim: usize,
     obs: [f32; MAX_OBS_DIM],
     episode: Option<Episode>,
     recording: bool,
@@ -128,7 +129,8 @@ impl TaskEnv {
         Ok(Self {
             ticks_per_decision: params.ticks_per_decision(),
             max_steps: params.max_episode_steps(),
-            dim: obs_dim(params.observe_ground_station),
+            dim: obs_dim(ObservationLayout::of(&params)),
+            action_dim: action_dim(params.coordinated),
             pattern: params.mission.controller.high.pattern(),
             fingerprint: snapshot::fingerprint(&params),
             episode_options: Value::Object(Default::default()),
@@ -150,6 +152,11 @@ impl TaskEnv {
 
     pub fn obs_dim(&self) -> usize {
         self.dim
+    }
+
+    /// The action's width: 3, 4 with `coordinated` (the reel speed).
+    pub fn action_dim(&self) -> usize {
+        self.action_dim
     }
 
     /// The current observation (length [`TaskEnv::obs_dim`]); zeros before the first reset.
@@ -324,9 +331,18 @@ impl TaskEnv {
     /// Writes the observation of `ep` into `obs`; false when a measured signal was not finite
     /// (the observation is clipped to its bounds anyway: see [`write_observation`]).
     fn write_obs(obs: &mut [f32], params: &TaskParams, pattern: &Pattern, ep: &Episode) -> bool {
+        let sim = ep.system.sim();
         let ground = params
             .observe_ground_station
-            .then(|| ep.system.sim().ground_measurements());
+            .then(|| sim.ground_measurements());
+        let link = params.coordinated.then(|| {
+            let gs = sim.ground_station();
+            StationLink {
+                tension_n: sim.tether().tension_n,
+                slide_position_m: gs.slide_position_m(),
+                slide_speed_m_s: gs.slide_speed_m_s(),
+            }
+        });
         write_observation(
             obs,
             &ep.meas,
@@ -334,6 +350,7 @@ impl TaskEnv {
             ep.target,
             ep.twist.turns(),
             ground.as_ref(),
+            link.as_ref(),
         )
     }
 
@@ -342,7 +359,17 @@ impl TaskEnv {
     pub fn command_of<T: ActionValue>(&self, action: &[T]) -> Result<Command, TaskError> {
         Ok(Command::of_action(
             &self.episode_params,
-            &check_action(action)?,
+            &check_action(action, self.action_dim)?,
+        ))
+    }
+
+    /// The reel-speed reference (m/s at the line) an action commands, `None` when the task
+    /// does not let the agent drive the winch; the action is checked as [`TaskEnv::step`]
+    /// checks it.
+    pub fn reel_speed_of<T: ActionValue>(&self, action: &[T]) -> Result<Option<f64>, TaskError> {
+        Ok(reel_speed_of_action(
+            &self.episode_params,
+            &check_action(action, self.action_dim)?,
         ))
     }
 
@@ -352,8 +379,9 @@ impl TaskEnv {
     /// checked by [`check_action`]: finite (else an error, before anything moves), clipped to
     /// [-1, 1].
     pub fn step<T: ActionValue>(&mut self, action: &[T]) -> Result<StepOutcome, TaskError> {
-        let checked = check_action(action)?;
+        let checked = check_action(action, self.action_dim)?;
         let command = Command::of_action(&self.episode_params, &checked);
+        let reel_speed_m_s = reel_speed_of_action(&self.episode_params, &checked);
         let ticks = self.ticks_per_decision;
         let max_steps = self.max_steps;
         let Some(mut ep) = self.episode.take() else {
@@ -365,6 +393,18 @@ impl TaskEnv {
         }
         if let Command::Guidance(refs) = command {
             ep.refs = Some(refs);
+        }
+        // The reel speed is held for the decision period, like the flight components (a
+        // coordinated task's; otherwise the station's own law runs).
+        if let Some(v) = reel_speed_m_s {
+            // Finite by the action's check.
+            if ep.system.set_reel_speed_command(Some(v)).is_err() {
+                self.episode = Some(ep);
+                return Err(TaskError::InvalidAction {
+                    index: super::IDX_REEL_SPEED,
+                    action: format!("{action:?}"),
+                });
+            }
         }
         let mut acc = RewardAccumulator::default();
         let mut cause = None;

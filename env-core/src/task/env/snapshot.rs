@@ -23,7 +23,7 @@ use crate::controller::Pattern;
 use crate::error::ParamError;
 use crate::rng::SimRng;
 use crate::task::MAX_OBS_DIM;
-use crate::task::action::ACTION_DIM;
+use crate::task::action::MAX_ACTION_DIM;
 use crate::task::params::TaskParams;
 use rand::SeedableRng;
 
@@ -61,7 +61,7 @@ pub struct TaskEnvSnapshot {
 pub struct EpisodeLog {
     pub seed_sequence: SimRng,
     pub options: Value,
-    pub actions: Vec<[f32; ACTION_DIM]>,
+    pub actions: Vec<[f32; MAX_ACTION_DIM]>,
 }
 
 impl Default for EpisodeLog {
@@ -230,7 +230,7 @@ impl TaskEnv {
         self.reset(None)
             .map_err(|e| failed(format!("its reset failed: {e}")))?;
         for (k, action) in log.actions.iter().enumerate() {
-            self.step(action.as_slice())
+            self.step(&action[..self.action_dim])
                 .map_err(|e| failed(format!("its step {k} failed: {e}")))?;
         }
         Ok(())
