@@ -189,10 +189,8 @@ fn terminations_and_the_batchs_time_limit_are_logged_once_per_episode() {
                 .any(|e| e.termination == Some(TerminationCause::Envelope))
         );
     }
-    let (mut b, mut buf) = (
-        BatchEnv::new(&p, 2, 0, &BatchOptions::default()).unwrap(),
-        BatchBuffers::new(2, 24),
-    );
+    let mut b = BatchEnv::new(&p, 2, 0, &BatchOptions::default()).unwrap();
+    let mut buf = BatchBuffers::new(2, b.obs_dim());
     b.reset(Some(0), None, &mut buf.obs).unwrap();
     b.step(&[0.0f32; 6], None, &mut buf.view()).unwrap();
     assert!(b.take_episodes().is_empty(), "not recording");

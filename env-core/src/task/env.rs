@@ -463,8 +463,8 @@ impl TaskEnv {
         ep.meas = ep.system.measure();
         let sim = ep.system.sim();
         // Ideal sensors measure the truth itself: not worth computing twice (the Euler angles'
-        // atan2 and asin).
-        let truth = if self.params.mission.sim.sensors.is_ideal() {
+        // atan2 and asin). The episode's sensors: a reset may change them.
+        let truth = if self.episode_params.mission.sim.sensors.is_ideal() {
             ep.meas
         } else {
             sim.true_measurements()
