@@ -19,6 +19,7 @@ pub mod feasibility;
 pub mod frames;
 pub mod ground_station;
 pub mod identification;
+pub mod landing;
 pub mod measurements;
 pub mod metrics;
 pub mod mission;
@@ -28,6 +29,7 @@ pub mod sim;
 pub mod task;
 pub mod telemetry;
 pub mod tether;
+pub mod touchdown;
 pub mod trim;
 pub mod wind;
 

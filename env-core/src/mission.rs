@@ -93,6 +93,11 @@ impl SampledSystem {
         &self.sim
     }
 
+    /// The landing order to the plant and the ground station ([`Simulation::begin_landing`]).
+    pub fn begin_landing(&mut self) {
+        self.sim.begin_landing();
+    }
+
     /// Physics steps per sample.
     pub fn steps_per_sample(&self) -> u64 {
         self.steps_per_sample

@@ -21,11 +21,14 @@ use crate::aircraft::{
 };
 use crate::error::{Error, ParamError, check_range};
 use crate::frames::{Vec3, xyz_from_ned};
-use crate::ground_station::{Cradle, GroundStation, GroundStationParams, Launcher, SlideLoad};
+use crate::ground_station::{
+    Cradle, Deck, DeckParams, DeckPosition, GroundStation, GroundStationParams, Launcher, SlideLoad,
+};
 use crate::measurements::{ControlInputs, GroundMeasurements, OnboardMeasurements};
 use crate::rng::{SimRng, sim_rng};
 use crate::sensors::{SensorParams, Sensors};
 use crate::tether::{Tether, TetherEnds, TetherLoads, TetherParams};
+use crate::touchdown::{Landing, LandingEvents};
 use crate::trim::Trim;
 use crate::wind::{Wind, WindParams};
 use serde::{Deserialize, Serialize};
@@ -52,6 +55,8 @@ pub struct SimParams {
     pub wind: WindParams,
     pub sensors: SensorParams,
     pub launcher: LauncherParams,
+    /// The landing deck and its latch, active from the landing order on.
+    pub deck: DeckParams,
     /// Direction of the rails, gamma_to (rad, from X toward Y). (default: 0)
     pub takeoff_course_rad: f64,
 }
@@ -68,6 +73,7 @@ impl Default for SimParams {
             wind: WindParams::calm(),
             sensors: SensorParams::default(),
             launcher: LauncherParams::default(),
+            deck: DeckParams::default(),
             takeoff_course_rad: 0.0,
         }
     }
@@ -98,6 +104,7 @@ impl SimParams {
         self.wind.validate()?;
         self.sensors.validate()?;
         self.launcher.validate()?;
+        self.deck.validate()?;
         self.check_line_at_rest()
     }
 
@@ -192,6 +199,8 @@ pub struct Simulation {
     last_tether: TetherLoads,
     last_wind_ned_m_s: Vec3,
     tether_attached: bool,
+    /// From the landing order on ([`Simulation::begin_landing`]).
+    landing: Option<Landing>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -243,6 +252,7 @@ impl Simulation {
             last_tether: TetherLoads::default(),
             last_wind_ned_m_s: Vec3::zeros(),
             tether_attached: true,
+            landing: None,
         };
         sim.last_wind_ned_m_s = sim.wind.velocity_ned_m_s(0.0, sim.altitude_m());
         let ends = sim.tether_ends(&sim.last_wind_ned_m_s);
@@ -294,6 +304,51 @@ impl Simulation {
 
     pub fn tether_attached(&self) -> bool {
         self.tether_attached
+    }
+
+    /// The landing order: from the next step the deck's contact acts on the aircraft and the
+    /// ground station runs its landing mode (docs/model.md, "Landing deck and latch"). Only the
+    /// 6-DOF aircraft feels the deck (the paper's model has no external force but the line's);
+    /// a second call does nothing.
+    pub fn begin_landing(&mut self) {
+        if self.landing.is_none() {
+            let deck = Deck::new(
+                &self.p.deck,
+                &self.launcher,
+                self.p.ground_station.slide.rail_length_m,
+            );
+            self.landing = Some(Landing::new(deck, self.p.takeoff_course_rad, self.t_s));
+            self.gs.begin_landing(self.t_s);
+        }
+    }
+
+    /// The landing's events; `None` before the landing order.
+    pub fn landing_events(&self) -> Option<&LandingEvents> {
+        self.landing.as_ref().map(|l| &l.events)
+    }
+
+    /// The deck, from the landing order on.
+    pub fn deck(&self) -> Option<&Deck> {
+        self.landing.as_ref().map(|l| &l.deck)
+    }
+
+    /// Where the aircraft is relative to the deck and the cradle now, from the landing order
+    /// on.
+    pub fn deck_position(&self) -> Option<DeckPosition> {
+        let l = self.landing.as_ref()?;
+        let gs = &self.gs;
+        Some(l.deck.locate(
+            &self.launcher,
+            gs.slide_position_m(),
+            gs.slide_speed_m_s(),
+            &self.plant.position_ned_m(),
+            &self.plant.velocity_ned_m_s(),
+        ))
+    }
+
+    /// True once the cradle's latch has captured the landing aircraft.
+    pub fn latched(&self) -> bool {
+        self.landing.as_ref().is_some_and(|l| l.latched)
     }
 
     pub fn params(&self) -> &SimParams {
@@ -405,8 +460,19 @@ impl Simulation {
         let mass = self.plant.mass_kg();
         // Aerodynamic and propulsive force (NED, no gravity) and moment (body).
         let (f_air, m_air) = self.plant.air_loads(&inputs, &wind, dt);
+        let flying = self.contact == Contact::Flying;
+        let deck = match &mut self.landing {
+            Some(l) if flying => l.contact(
+                t,
+                &self.launcher,
+                &self.gs,
+                &self.plant.position_ned_m(),
+                &self.plant.velocity_ned_m_s(),
+            ),
+            _ => Default::default(),
+        };
         let loads = PlantLoads {
-            non_gravitational_ned_n: f_air + tether.force_on_aircraft_ned_n,
+            non_gravitational_ned_n: f_air + tether.force_on_aircraft_ned_n + deck.force_ned_n,
             tether_ned_n: tether.force_on_aircraft_ned_n,
             moment_body_n_m: m_air,
         };
@@ -421,21 +487,29 @@ impl Simulation {
                 &tether.direction_ned,
             )
         } else {
-            (Vec3::zeros(), SlideLoad::default())
+            let rubbing = SlideLoad {
+                mass_kg: 0.0,
+                force_along_rail_n: deck.slide_force_along_rail_n,
+            };
+            (Vec3::zeros(), rubbing)
         };
         let accel = self
             .gs
             .step(t, dt, tether.tension_n, load)
             .slide_acceleration_m_s2;
         if on_slide {
-            let cradle = self
-                .launcher
-                .cradle(&self.gs, mass, &f_ext, accel, launched_before);
+            let cradle = if self.latched() {
+                self.launcher.holding(&self.gs, accel)
+            } else {
+                self.launcher
+                    .cradle(&self.gs, mass, &f_ext, accel, launched_before)
+            };
             self.ride_cradle(t, cradle, &wind);
         }
         if self.contact == Contact::Flying {
             self.plant.integrate(&inputs, &wind, &loads, dt);
             self.check_flight_events(t + dt);
+            self.check_latch(t + dt, deck.normal_n > 0.0);
         }
         if self.events.launch_s.is_none() && self.gs.launched() {
             self.events.launch_s = Some(t);
@@ -466,15 +540,43 @@ impl Simulation {
                 position_ned_m,
                 velocity_ned_m_s,
                 accel_m_s2,
-            } => self.plant.hold(
-                position_ned_m,
-                velocity_ned_m_s,
-                &self.launcher.rail_dir_ned(),
-                accel_m_s2,
-                self.p.launcher.cradle_pitch_rad,
-                self.launcher.cradle_yaw_rad(),
-                wind,
-            ),
+            } => {
+                let yaw_rad = match &self.landing {
+                    Some(l) if l.latched => l.approach_yaw_rad(),
+                    _ => self.launcher.cradle_yaw_rad(),
+                };
+                self.plant.hold(
+                    position_ned_m,
+                    velocity_ned_m_s,
+                    &self.launcher.rail_dir_ned(),
+                    accel_m_s2,
+                    self.p.launcher.cradle_pitch_rad,
+                    yaw_rad,
+                    wind,
+                )
+            }
+        }
+    }
+
+    /// Records the touchdown and closes the latch when the landing aircraft is in its box: the
+    /// cradle holds it from the next step on.
+    fn check_latch(&mut self, t: f64, touching: bool) {
+        let Some(landing) = &mut self.landing else {
+            return;
+        };
+        let plant = &self.plant;
+        let wind = self.last_wind_ned_m_s;
+        if landing.after_step(
+            t,
+            touching,
+            &self.launcher,
+            &self.gs,
+            &plant.position_ned_m(),
+            &plant.velocity_ned_m_s(),
+            || plant.true_measurements(&wind),
+        ) {
+            self.contact = Contact::OnSlide;
+            self.gs.close_latch();
         }
     }
 

@@ -51,18 +51,37 @@ pub enum Phase {
     Transition = 2,
     /// The two-point figure-of-eight pattern (code 3).
     FigureEight = 3,
+    /// Landing, the leg out to the turn-in point ([`super::landing`]) (code 4).
+    LandingOutbound = 4,
+    /// Landing, the turn onto the rails' axis and the approach on it (code 5).
+    LandingApproach = 5,
+    /// Landing, the final on the glide path (code 6).
+    LandingFinal = 6,
+    /// Landing, the flare to the touchdown sink (code 7).
+    LandingFlare = 7,
+    /// Landing, on the deck: wings level, no thrust, until the latch (code 8).
+    LandingRollout = 8,
 }
+
+/// The number of phases.
+pub const PHASE_COUNT: usize = 9;
 
 impl Phase {
     /// Every phase, in mission order.
-    pub const ALL: [Phase; 4] = [
+    pub const ALL: [Phase; PHASE_COUNT] = [
         Phase::WaitingOnSlide,
         Phase::Climb,
         Phase::Transition,
         Phase::FigureEight,
+        Phase::LandingOutbound,
+        Phase::LandingApproach,
+        Phase::LandingFinal,
+        Phase::LandingFlare,
+        Phase::LandingRollout,
     ];
 
-    /// Stable integer code: 0 waiting on slide, 1 climb, 2 transition, 3 figure-eight.
+    /// Stable integer code: 0 waiting on slide, 1 climb, 2 transition, 3 figure-eight, 4-8 the
+    /// landing's outbound, approach, final, flare and roll-out.
     pub fn code(self) -> u8 {
         self as u8
     }
@@ -79,12 +98,22 @@ impl Phase {
             Phase::Climb => "climb",
             Phase::Transition => "transition",
             Phase::FigureEight => "figure_eight",
+            Phase::LandingOutbound => "landing_outbound",
+            Phase::LandingApproach => "landing_approach",
+            Phase::LandingFinal => "landing_final",
+            Phase::LandingFlare => "landing_flare",
+            Phase::LandingRollout => "landing_rollout",
         }
     }
 
     /// True in the phases that fly toward a target (eqs. 28-30).
     fn is_pattern(self) -> bool {
         matches!(self, Phase::Transition | Phase::FigureEight)
+    }
+
+    /// True in the landing's phases ([`super::landing`]).
+    pub fn is_landing(self) -> bool {
+        self.code() >= Phase::LandingOutbound.code()
     }
 }
 
@@ -460,6 +489,13 @@ impl HighLevelController {
                     }
                 }
             },
+            // The landing's phases belong to the landing guidance, which this level hands over
+            // to: nothing switches here.
+            Phase::LandingOutbound
+            | Phase::LandingApproach
+            | Phase::LandingFinal
+            | Phase::LandingFlare
+            | Phase::LandingRollout => {}
         }
         self.state = s;
     }

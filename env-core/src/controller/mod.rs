@@ -21,14 +21,17 @@
 //! (`b_phi > 0`); elevator `u_theta` positive pitches nose up (`b_theta > 0`); thrust `u_m` in N.
 
 mod high_level;
+mod landing;
 mod low_level;
 mod pattern;
 
 use serde::{Deserialize, Serialize};
 
 pub use high_level::{
-    HighLevelController, HighLevelOutput, HighLevelParams, HighLevelState, Phase, TurnRule,
+    HighLevelController, HighLevelOutput, HighLevelParams, HighLevelState, PHASE_COUNT, Phase,
+    TurnRule,
 };
+pub use landing::{LandingGuidance, LandingOutput, LandingParams};
 pub use low_level::{LowLevelController, LowLevelGains, LowLevelParams, ReferenceRate};
 pub use pattern::{Pattern, Target, TurnSense};
 

@@ -177,9 +177,15 @@ impl Launcher {
         if normal <= 0.0 || (launched_before && push_along_rail < 0.0) {
             return Cradle::Released;
         }
+        self.holding(gs, accel_m_s2)
+    }
+
+    /// The cradle holding the aircraft where the slide is, with its acceleration `accel_m_s2`:
+    /// what [`Launcher::cradle`] gives while it holds, and the latched landing always.
+    pub fn holding(&self, gs: &GroundStation, accel_m_s2: f64) -> Cradle {
         Cradle::Holds {
             position_ned_m: self.cradle_position_ned_m(self.pulley_ned_m(gs.slide_position_m())),
-            velocity_ned_m_s: r * gs.slide_speed_m_s(),
+            velocity_ned_m_s: self.rail_dir_ned * gs.slide_speed_m_s(),
             accel_m_s2,
         }
     }

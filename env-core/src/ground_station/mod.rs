@@ -39,6 +39,8 @@
 //! # Ok::<(), tetherfly_core::ParamError>(())
 //! ```
 
+mod deck;
+mod landing;
 mod launcher;
 mod motor;
 mod slide;
@@ -46,6 +48,8 @@ mod tensioner;
 mod winch;
 mod winch_control;
 
+pub use deck::{Deck, DeckContact, DeckParams, DeckPosition};
+pub use landing::{CatchPhase, LandingStationParams};
 pub use launcher::{Cradle, Launcher, LauncherParams};
 pub use motor::{FOLDBACK_RELEASE_FRACTION, MotorParams};
 pub use slide::{LaunchPhase, SlideLoad, SlideParams};
@@ -57,6 +61,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{ParamError, check_range};
 use crate::measurements::GroundMeasurements;
+use landing::LandingStation;
 use slide::Slide;
 use tensioner::Tensioner;
 use winch::Winch;
@@ -93,6 +98,8 @@ pub struct GroundStationParams {
     /// Time at which the slide starts the launch (s). Default 1.0 [EST: the paper's ground
     /// station starts on its own].
     pub launch_time_s: f64,
+    /// The landing mode (tension law, slide catch), inactive until [`GroundStation::begin_landing`].
+    pub landing: LandingStationParams,
 }
 
 impl Default for GroundStationParams {
@@ -104,6 +111,7 @@ impl Default for GroundStationParams {
             control: WinchControlParams::default(),
             internal_path_m: 2.0,
             launch_time_s: 1.0,
+            landing: LandingStationParams::default(),
         }
     }
 }
@@ -116,7 +124,13 @@ impl GroundStationParams {
         self.tensioner.validate("tensioner")?;
         self.control.validate("control", self.tensioner.travel_m)?;
         check_range("internal_path_m", self.internal_path_m, 0.0, 100.0, "m")?;
-        check_range("launch_time_s", self.launch_time_s, 0.0, 1.0e6, "s")
+        check_range("launch_time_s", self.launch_time_s, 0.0, 1.0e6, "s")?;
+        self.landing.validate(
+            "landing",
+            self.tensioner.stiffness_n_m,
+            self.tensioner.travel_m,
+            self.slide.rail_length_m,
+        )
     }
 
     /// Spring compression at rest, mid zone b: x_s0 = (x_s^I + x_s^II) / 2 (m) [DERIVED].
@@ -145,6 +159,8 @@ pub struct GroundStation {
     winch: Winch,
     tensioner: Tensioner,
     controller: WinchController,
+    /// The landing mode, once commanded.
+    landing: Option<LandingStation>,
     last_slide_acceleration_m_s2: f64,
     rejected_inputs: u64,
 }
@@ -178,6 +194,7 @@ impl GroundStation {
             winch: Winch::at_rest(initial_free_length_m + l_fixed),
             tensioner: Tensioner::at_rest(x_s0),
             controller: WinchController::new(law, x_s0),
+            landing: None,
             last_slide_acceleration_m_s2: 0.0,
             rejected_inputs: 0,
         })
@@ -228,13 +245,25 @@ impl GroundStation {
             let tau = t - p.launch_time_s;
             // The controller sees the state at the start of the substep, as a sampled
             // controller would; the feed-forward uses the measured slide speed.
-            let feed_forward = (p.slide.profile(tau).0 == LaunchPhase::Accelerating)
-                .then(|| self.slide.speed_m_s / p.winch.drum_radius_m);
-            self.controller
-                .maybe_sample(t, self.tensioner.position_m, feed_forward);
-            self.slide.step(&p.slide, tau, load, h);
-            self.winch
-                .step(&p.winch, self.controller.reference_rad_s, tension, h);
+            let winch_ref_rad_s = if let Some(landing) = &mut self.landing {
+                let free_m = self.winch.tether_out_m - ground_path(p, &self.tensioner, &self.slide);
+                let free_rate_m_s = p.winch.drum_radius_m * self.winch.speed_rad_s
+                    + 2.0 * self.tensioner.speed_m_s
+                    - self.slide.speed_m_s;
+                landing.maybe_sample_winch(t, self.tensioner.position_m, free_m);
+                let v_ref =
+                    landing.slide_reference_m_s(&p.slide, &self.slide, free_m, free_rate_m_s, h);
+                self.slide.drive(&p.slide, v_ref, 0.0, load, h);
+                landing.line_ref_m_s / p.winch.drum_radius_m
+            } else {
+                let feed_forward = (p.slide.profile(tau).0 == LaunchPhase::Accelerating)
+                    .then(|| self.slide.speed_m_s / p.winch.drum_radius_m);
+                self.controller
+                    .maybe_sample(t, self.tensioner.position_m, feed_forward);
+                self.slide.step(&p.slide, tau, load, h);
+                self.controller.reference_rad_s
+            };
+            self.winch.step(&p.winch, winch_ref_rad_s, tension, h);
             self.tensioner.step(&p.tensioner, tension, h);
         }
         let a = (self.slide.speed_m_s - v0) / dt_s;
@@ -243,6 +272,35 @@ impl GroundStation {
             slide_acceleration_m_s2: a,
             input_rejected: false,
         }
+    }
+
+    /// Enters the landing mode at `t_s` (the landing order): from the next step the winch
+    /// follows the tension law and the slide the catch ([`landing`]). A second call does
+    /// nothing.
+    pub fn begin_landing(&mut self, t_s: f64) {
+        if self.landing.is_none() {
+            let p = &self.params;
+            self.landing = Some(LandingStation::new(
+                &p.landing,
+                p.tensioner.stiffness_n_m,
+                p.control.sample_time_s,
+                t_s,
+                self.tether_out_rate_m_s(),
+            ));
+        }
+    }
+
+    /// The cradle's latch closed on the aircraft: the slide brakes to rest.
+    pub fn close_latch(&mut self) {
+        let v = self.slide.speed_m_s;
+        if let Some(landing) = &mut self.landing {
+            landing.latch(v);
+        }
+    }
+
+    /// The slide's phase in the landing mode; `None` before the landing order.
+    pub fn catch_phase(&self) -> Option<CatchPhase> {
+        self.landing.as_ref().map(|l| l.catch)
     }
 
     /// The parameters the station was built with.
@@ -329,7 +387,7 @@ impl GroundStation {
 
     /// Length of the line's path from the drum to the slide pulley, internal_path - 2 x_s + s (m).
     pub fn ground_path_m(&self) -> f64 {
-        self.params.internal_path_m - 2.0 * self.tensioner.position_m + self.slide.position_m
+        ground_path(&self.params, &self.tensioner, &self.slide)
     }
 
     /// Rate of [`Self::ground_path_m`] (m/s).
@@ -342,9 +400,13 @@ impl GroundStation {
         self.winch.speed_rad_s
     }
 
-    /// Reference winch speed of the controller (rad/s), held between samples.
+    /// Reference winch speed of the controller (rad/s), held between samples: the take-off
+    /// law's, or the landing tension law's once landing.
     pub fn winch_speed_ref_rad_s(&self) -> f64 {
-        self.controller.reference_rad_s
+        match &self.landing {
+            Some(l) => l.line_ref_m_s / self.params.winch.drum_radius_m,
+            None => self.controller.reference_rad_s,
+        }
     }
 
     /// Winch motor torque over the last substep (N m), positive paying out.
@@ -400,6 +462,11 @@ impl GroundStation {
             winch_speed_rad_s: self.winch_speed_rad_s(),
         }
     }
+}
+
+/// internal_path - 2 x_s + s (m): the line from the drum to the slide pulley.
+fn ground_path(p: &GroundStationParams, tensioner: &Tensioner, slide: &Slide) -> f64 {
+    p.internal_path_m - 2.0 * tensioner.position_m + slide.position_m
 }
 
 #[cfg(test)]

@@ -330,14 +330,27 @@ impl Slide {
             self.hold_position_m = self.position_m;
         }
         self.phase = phase;
-        let v = self.speed_m_s;
         let v_ref = match phase {
             LaunchPhase::Waiting | LaunchPhase::Holding => {
                 p.hold_gain_1_s * (self.hold_position_m - self.position_m)
             }
             LaunchPhase::Accelerating | LaunchPhase::Braking => v_profile,
         };
+        self.drive(p, v_ref, a_ref, load, dt_s);
+    }
 
+    /// One semi-implicit Euler step of the drive following the speed reference `v_ref` (m/s)
+    /// with the acceleration feed-forward `a_ref` (m/s^2): the launch profile's, or the landing
+    /// catch's ([`super::landing`]).
+    pub(crate) fn drive(
+        &mut self,
+        p: &SlideParams,
+        v_ref: f64,
+        a_ref: f64,
+        load: SlideLoad,
+        dt_s: f64,
+    ) {
+        let v = self.speed_m_s;
         let r = p.pulley_radius_m;
         let mass = p.nominal_mass_kg() + load.mass_kg;
         let coulomb = p.friction_coefficient * (p.mass_kg + load.mass_kg) * G_M_S2;

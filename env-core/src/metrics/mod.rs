@@ -18,7 +18,7 @@
 
 mod pulls;
 mod recorder;
-mod shape;
+pub(crate) mod shape;
 mod turns;
 
 use serde::{Deserialize, Serialize};

@@ -1,7 +1,7 @@
 //! Small statistics and geometry of the metrics: percentiles, means, self-crossings of a path.
 
 /// Nearest-rank percentile: the sorted sample at index round((n - 1) q); `None` if empty.
-pub(super) fn percentile(mut v: Vec<f64>, q: f64) -> Option<f64> {
+pub(crate) fn percentile(mut v: Vec<f64>, q: f64) -> Option<f64> {
     if v.is_empty() {
         return None;
     }

@@ -402,6 +402,12 @@ impl TaskEnv {
             Phase::Transition | Phase::FigureEight => {
                 target = self.pattern.switched(target, pos);
             }
+            // The figure-of-eight tasks never land.
+            Phase::LandingOutbound
+            | Phase::LandingApproach
+            | Phase::LandingFinal
+            | Phase::LandingFlare
+            | Phase::LandingRollout => {}
         }
         // Progress toward the target that was active during this tick, then the switch. Each
         // integrand is clipped to what a flight can produce (reward.rs: bounded by construction).

@@ -202,7 +202,8 @@ mod tests {
 
     #[test]
     fn state_codes_round_trip_and_reject_garbage() {
-        for phase in Phase::ALL {
+        // The paper's controller's phases; the landing's belong to the landing guidance.
+        for phase in Phase::ALL.into_iter().filter(|p| !p.is_landing()) {
             for active_target in [None, Some(Target::P1), Some(Target::P2)] {
                 for turn_latch in [None, Some(TurnSense::Right), Some(TurnSense::Left)] {
                     let s = HighLevelState {

@@ -8,7 +8,7 @@ use super::observation::{obs_dim, observation_high, observation_low, observation
 use super::params::{ActionMode, TaskKind, TaskParams};
 use super::reward::REWARD_TERM_NAMES;
 use super::{TaskError, TerminationCause};
-use crate::controller::{CONTROL_PERIOD_S, Phase};
+use crate::controller::{CONTROL_PERIOD_S, PHASE_COUNT, Phase};
 
 /// One observation component.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -43,7 +43,7 @@ pub struct TaskSpec {
     pub reward_bound: f64,
     pub termination_causes: &'static [&'static str],
     /// Phase names by code.
-    pub phase_names: [&'static str; 4],
+    pub phase_names: [&'static str; PHASE_COUNT],
     /// The phase a reset leaves the task in.
     pub reset_phase: Phase,
     /// p^I, p^II (X, Y, Z) (m).

@@ -415,18 +415,29 @@ fn state_round_trip_and_mid_mission_start() {
 #[test]
 fn phase_codes_and_names_are_stable() {
     let codes: Vec<u8> = Phase::ALL.iter().map(|p| p.code()).collect();
-    assert_eq!(codes, [0, 1, 2, 3]);
+    assert_eq!(codes, [0, 1, 2, 3, 4, 5, 6, 7, 8]);
     let names: Vec<&str> = Phase::ALL.iter().map(|p| p.name()).collect();
     assert_eq!(
         names,
-        ["waiting_on_slide", "climb", "transition", "figure_eight"]
+        [
+            "waiting_on_slide",
+            "climb",
+            "transition",
+            "figure_eight",
+            "landing_outbound",
+            "landing_approach",
+            "landing_final",
+            "landing_flare",
+            "landing_rollout"
+        ]
     );
+    assert!(Phase::ALL.iter().all(|p| p.is_landing() == (p.code() >= 4)));
     for p in Phase::ALL {
         assert_eq!(Phase::from_code(p.code()), Some(p));
         let json = serde_json::to_string(&p).expect("serialize");
         assert_eq!(json, format!("\"{}\"", p.name()));
     }
-    assert_eq!(Phase::from_code(4), None);
+    assert_eq!(Phase::from_code(9), None);
 }
 
 #[test]
