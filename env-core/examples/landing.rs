@@ -2,11 +2,56 @@
 //! landing (every 0.5 s, every sample in the last 2 s before the outcome).
 //!
 //! cargo run --release -p tetherfly-core --example landing -- [preset] [seed] [trace]
+//! cargo run --release -p tetherfly-core --example landing -- summary [seeds] [preset...]
+//!
+//! `summary` counts the outcomes over seeds 1..=seeds per preset, with the aircraft's lateral
+//! offset and height above the deck where it passes the cradle's waiting point.
 
 use tetherfly_core::landing::{CycleParams, run_cycle};
 
+fn summary(seeds: u64, presets: &[String]) -> Result<(), Box<dyn std::error::Error>> {
+    for preset in presets {
+        let p = CycleParams::preset(preset)?;
+        let x_td = p.landing_params().touchdown_xyz_m[0];
+        let z_td = p.landing_params().touchdown_xyz_m[2];
+        let mut outcomes = std::collections::BTreeMap::<String, u32>::new();
+        let mut passes = Vec::new();
+        for seed in 1..=seeds {
+            let c = run_cycle(&p, seed)?;
+            let r = &c.landing;
+            let key = match (&r.outcome, &r.cause) {
+                (Some(o), Some(cause)) => format!("{}:{cause}", o.name()),
+                (Some(o), None) => o.name().to_string(),
+                (None, _) => "undecided".to_string(),
+            };
+            *outcomes.entry(key).or_default() += 1;
+            let order = r.events.order_s.unwrap_or(f64::INFINITY);
+            let pass = c.log.records.windows(2).find(|w| {
+                w[0].t_s > order
+                    && w[0].position_xyz_m[0] > x_td
+                    && w[1].position_xyz_m[0] <= x_td
+                    && w[1].position_xyz_m[1].abs() < 5.0
+            });
+            if let Some(w) = pass {
+                passes.push((w[1].position_xyz_m[1], w[1].position_xyz_m[2] - z_td));
+            }
+        }
+        let fmt: Vec<String> = passes
+            .iter()
+            .map(|(y, h)| format!("({y:+.2}, {h:+.2})"))
+            .collect();
+        println!("{preset}: {outcomes:?}");
+        println!("  (lateral m, height above deck m) passing the cradle: {}", fmt.join(" "));
+    }
+    Ok(())
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
+    if args.get(1).map(String::as_str) == Some("summary") {
+        let seeds: u64 = args.get(2).map_or(Ok(10), |s| s.parse())?;
+        return summary(seeds, &args[3.min(args.len())..]);
+    }
     let preset = args.get(1).map_or("calm", String::as_str);
     let seed: u64 = args.get(2).map_or(Ok(1), |s| s.parse())?;
     let trace = args.get(3).is_some();
