@@ -191,7 +191,8 @@ def test_the_page_in_headless_chromium_draws_the_scene_and_animates(flight, tmp_
         series = first[:, int(0.62 * width) :]
         # The path in each phase's colour, the targets, the time series.
         phases = zip(tetherfly._core.PHASE_NAMES, replay.PHASE_COLORS, strict=True)
-        for phase, color in list(phases)[1:]:  # the short wait on the slide is not drawn
+        # The short wait on the slide is not drawn; the landing's phases are not flown here.
+        for phase, color in list(phases)[1:4]:
             assert _near(scene, color, 25).sum() > 150, phase
         assert _near(scene, "#2ca02c", 25).sum() > 40  # the targets' markers
         assert _near(series, replay.PHASE_COLORS[3], 40).sum() > 1000

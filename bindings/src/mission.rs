@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::Value;
 use tetherfly_core::controller::Phase;
+use tetherfly_core::landing::{CycleParams, run_cycle};
 use tetherfly_core::metrics::FlightMetrics;
 use tetherfly_core::mission::{MissionParams, run_mission};
 use tetherfly_core::task;
@@ -42,6 +43,15 @@ fn simulate<'py>(
         })
         .map_err(core_err)
     })?;
+    log_dict(py, &log, &metrics)
+}
+
+/// The recorded mission as `simulate()` returns it: columns, phase names, events, metrics.
+fn log_dict<'py>(
+    py: Python<'py>,
+    log: &tetherfly_core::mission::MissionLog,
+    metrics: &FlightMetrics,
+) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("columns", columns_dict(py, &log.records)?)?;
     out.set_item("phase_names", Phase::ALL.map(Phase::name).to_vec())?;
@@ -59,7 +69,41 @@ fn simulate<'py>(
         }
     }
     out.set_item("events", json_to_py(py, &events)?)?;
-    out.set_item("metrics", to_py(py, &metrics)?)?;
+    out.set_item("metrics", to_py(py, metrics)?)?;
+    Ok(out)
+}
+
+/// `_core.simulate_cycle(config_json, seed, landing_order_after_s)`: the whole cycle with a
+/// landing (`tetherfly_core::landing`): the mission `config_json` (a MissionParams) flown by the
+/// paper's controller, the landing order at the first switch to p^I after
+/// `landing_order_after_s`, the reference landing controller to the latch. As `simulate`, plus
+/// `"landing"`: the landing report.
+#[pyfunction]
+fn simulate_cycle<'py>(
+    py: Python<'py>,
+    config_json: &str,
+    seed: &Bound<'py, PyAny>,
+    landing_order_after_s: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let seed = seed_arg("seed", seed)?;
+    let mission: MissionParams = parse_json("MissionParams", config_json)?;
+    let params = CycleParams {
+        mission,
+        landing_order_after_s,
+        ..CycleParams::default()
+    };
+    guard(|| params.validate().map_err(|e| param_err(&e)))?;
+    let (cycle, metrics) = guard(|| {
+        py.detach(|| {
+            run_cycle(&params, seed).map(|c| {
+                let m = FlightMetrics::from_log(&c.log);
+                (c, m)
+            })
+        })
+        .map_err(core_err)
+    })?;
+    let out = log_dict(py, &cycle.log, &metrics)?;
+    out.set_item("landing", to_py(py, &cycle.landing)?)?;
     Ok(out)
 }
 
@@ -77,6 +121,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_function(wrap_pyfunction!(mission_config, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_cycle, m)?)?;
     m.add("TELEMETRY_SIGNALS", signals_list(py)?)?;
     m.add("RENDER_SIGNALS", RENDER_SIGNALS.to_vec())?;
     m.add("FLIGHT_METRIC_NAMES", metric_names()?)?;

@@ -9,9 +9,34 @@
 
 use tetherfly_core::landing::{CycleParams, run_cycle};
 
+/// The preset's cycle with `TETHERFLY_CYCLE_PATCH` (a JSON object merged into the
+/// CycleParams, e.g. `{"landing": {"glide_slope_rad": 0.06}}`) applied, for sweeps.
+fn cycle(preset: &str) -> Result<CycleParams, Box<dyn std::error::Error>> {
+    fn merge(a: &mut serde_json::Value, b: &serde_json::Value) {
+        match (a, b) {
+            (serde_json::Value::Object(a), serde_json::Value::Object(b)) => {
+                for (k, v) in b {
+                    merge(a.entry(k.clone()).or_insert(serde_json::Value::Null), v);
+                }
+            }
+            (a, b) => *a = b.clone(),
+        }
+    }
+    let mut p = CycleParams::preset(preset)?;
+    if let Ok(patch) = std::env::var("TETHERFLY_CYCLE_PATCH") {
+        let mut v = serde_json::to_value(&p)?;
+        if v["landing"].is_null() {
+            v["landing"] = serde_json::to_value(p.landing_params())?;
+        }
+        merge(&mut v, &serde_json::from_str(&patch)?);
+        p = serde_json::from_value(v)?;
+    }
+    Ok(p)
+}
+
 fn summary(seeds: u64, presets: &[String]) -> Result<(), Box<dyn std::error::Error>> {
     for preset in presets {
-        let p = CycleParams::preset(preset)?;
+        let p = cycle(preset)?;
         let x_td = p.landing_params().touchdown_xyz_m[0];
         let z_td = p.landing_params().touchdown_xyz_m[2];
         let mut outcomes = std::collections::BTreeMap::<String, u32>::new();
@@ -41,7 +66,10 @@ fn summary(seeds: u64, presets: &[String]) -> Result<(), Box<dyn std::error::Err
             .map(|(y, h)| format!("({y:+.2}, {h:+.2})"))
             .collect();
         println!("{preset}: {outcomes:?}");
-        println!("  (lateral m, height above deck m) passing the cradle: {}", fmt.join(" "));
+        println!(
+            "  (lateral m, height above deck m) passing the cradle: {}",
+            fmt.join(" ")
+        );
     }
     Ok(())
 }
@@ -55,7 +83,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let preset = args.get(1).map_or("calm", String::as_str);
     let seed: u64 = args.get(2).map_or(Ok(1), |s| s.parse())?;
     let trace = args.get(3).is_some();
-    let p = CycleParams::preset(preset)?;
+    let p = cycle(preset)?;
     let c = run_cycle(&p, seed)?;
     let r = &c.landing;
     println!("{preset} seed {seed}: {:?} cause {:?}", r.outcome, r.cause);

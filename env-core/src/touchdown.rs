@@ -48,8 +48,9 @@ pub struct LandingEvents {
     pub latch: Option<TouchdownState>,
     /// Largest normal force of the deck on the aircraft (N).
     pub peak_normal_n: f64,
-    /// The aircraft came onto the deck's footprint from the side, already below its surface
-    /// deeper than [`SIDE_STRIKE_DEPTH_M`] (s): it hit the cradle or the rails from the side.
+    /// The aircraft came onto the deck's footprint from the side (or back onto it after
+    /// sliding off an end), already below its surface deeper than [`SIDE_STRIKE_DEPTH_M`] (s):
+    /// it hit the cradle or the rails from the side.
     pub side_strike_s: Option<f64>,
 }
 
@@ -108,7 +109,7 @@ impl Landing {
         );
         let entered_low =
             self.at.over_deck && !before.over_deck && self.at.height_m < -SIDE_STRIKE_DEPTH_M;
-        if entered_low && self.events.side_strike_s.is_none() && self.events.touchdown.is_none() {
+        if entered_low && self.events.side_strike_s.is_none() {
             self.events.side_strike_s = Some(t_s);
         }
         if self.events.side_strike_s.is_some() {

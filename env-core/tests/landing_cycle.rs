@@ -36,21 +36,18 @@ fn calm_cycle_lands_on_the_cradle_within_the_touchdown_box() {
 }
 
 #[test]
-fn a_slower_latch_closes_only_after_the_cradle_s_friction_has_matched_the_speeds() {
-    let p = CycleParams::preset("calm").unwrap();
-    let quick = run_cycle(&p, 1).unwrap().landing.events.latch.unwrap();
-    let mut slow_latch = p.clone();
-    // The catch brings the aircraft to the cradle about 2.5 m/s faster than the slide: a
-    // 0.5 m/s latch must wait until the skid's friction on the cradle has rubbed that off.
-    slow_latch.mission.sim.deck.latch_speed_m_s = 0.5;
-    let c = run_cycle(&slow_latch, 1).unwrap();
-    let latch = c
-        .landing
-        .events
-        .latch
-        .expect("the friction matches the speeds");
-    assert!(quick.speed_relative_to_slide_m_s > 1.0, "{quick:?}");
-    assert!(latch.speed_relative_to_slide_m_s <= 0.5, "{latch:?}");
-    assert!(latch.t_s > quick.t_s, "{} vs {}", latch.t_s, quick.t_s);
-    assert!(latch.on_cradle);
+fn a_latch_slower_than_the_catch_does_not_close_fast_and_the_landing_is_not_a_success() {
+    let mut p = CycleParams::preset("calm").unwrap();
+    // The catch brings the aircraft to the cradle about 2 m/s faster than the slide; the
+    // cradle's friction rubs off about 0.9 m/s over its 0.6 m: a 0.5 m/s latch cannot close on
+    // the first pass.
+    p.mission.sim.deck.latch_speed_m_s = 0.5;
+    let c = run_cycle(&p, 1).unwrap();
+    let r = &c.landing;
+    assert!(r.outcome.is_some(), "{r:?}");
+    assert_ne!(r.outcome, Some(LandingOutcome::Landed), "{r:?}");
+    assert!(r.events.touchdown.unwrap().speed_relative_to_slide_m_s > 0.5);
+    if let Some(latch) = r.events.latch {
+        assert!(latch.speed_relative_to_slide_m_s <= 0.5, "{latch:?}");
+    }
 }

@@ -38,6 +38,7 @@ __all__ = [
     "task_spec",
     "mission_config",
     "simulate",
+    "simulate_cycle",
     "TaskEnv",
     "ReferencePolicy",
     "BatchEnv",
@@ -113,6 +114,9 @@ def mission_config(options_json: str) -> str:
 def simulate(config_json: str, seed: int) -> dict[str, Any]:
     """The paper's mission in closed loop: columns (the telemetry signals, float64 (N,) or
     (N, 3)), phase_names, events, metrics."""
+
+def simulate_cycle(config_json: str, seed: int, landing_order_after_s: float) -> dict[str, Any]:
+    """The whole cycle with a landing: as simulate(), plus "landing", the landing report."""
 
 @final
 class TaskEnv:

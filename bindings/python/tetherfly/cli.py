@@ -23,6 +23,11 @@ from tqdm import tqdm
 from tetherfly import __version__, _args
 from tetherfly._core import PLANTS, WIND_PRESETS, TetherflyError
 
+#: The missions ``tetherfly fly --mission`` flies.
+MISSIONS = ("figure-eight", "takeoff-fly-land")
+#: The approach figure of ``--mission takeoff-fly-land``.
+APPROACH_FIGURE = "landing_approach.png"
+
 
 class UserError(Exception):
     """Bad input from the command line: reported as one line, exit code 2, no traceback."""
@@ -60,10 +65,24 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"wind preset: {', '.join(WIND_PRESETS)} (default: calm)",
     )
     fly.add_argument(
+        "--mission",
+        choices=MISSIONS,
+        default="figure-eight",
+        help="figure-eight: the paper's mission; takeoff-fly-land: the whole cycle, the "
+        "figure-of-eight for --land-after s, then the reference landing onto the slide "
+        "(docs/controller.md) (default: figure-eight)",
+    )
+    fly.add_argument(
+        "--land-after",
+        type=_args.positive_seconds,
+        default=60.0,
+        help="takeoff-fly-land: earliest landing order in s (default: 60)",
+    )
+    fly.add_argument(
         "--seconds",
         type=_args.positive_seconds,
-        default=120.0,
-        help="simulated duration in s (default: 120)",
+        default=None,
+        help="simulated duration in s (default: 120, or 180 with takeoff-fly-land)",
     )
     fly.add_argument(
         "--seed", type=_args.seed, default=0, help="random seed in [0, 2**64 - 1] (default: 0)"
@@ -424,7 +443,10 @@ def summary_lines(traj: Any, m: dict[str, Any], wall_s: float) -> list[str]:
 def fly(args: argparse.Namespace) -> int:
     from tetherfly.simulate import metrics, simulate
 
-    out = args.out if args.out is not None else Path("runs") / f"fly-{args.wind}-{args.seed}"
+    landing = args.mission == "takeoff-fly-land"
+    seconds = args.seconds if args.seconds is not None else (180.0 if landing else 120.0)
+    stem = "fly-land" if landing else "fly"
+    out = args.out if args.out is not None else Path("runs") / f"{stem}-{args.wind}-{args.seed}"
     _check_writable(out / "metrics.json")
     if args.replay:
         _require_replay()
@@ -433,7 +455,19 @@ def fly(args: argparse.Namespace) -> int:
     with progress:
         progress.set_postfix_str("simulating")
         start = time.perf_counter()
-        traj = simulate(duration_s=args.seconds, wind=args.wind, seed=args.seed, plant=args.plant)
+        report = None
+        if landing:
+            from tetherfly.landing import simulate_cycle
+
+            traj, report = simulate_cycle(
+                duration_s=seconds,
+                wind=args.wind,
+                seed=args.seed,
+                plant=args.plant,
+                landing_order_after_s=args.land_after,
+            )
+        else:
+            traj = simulate(duration_s=seconds, wind=args.wind, seed=args.seed, plant=args.plant)
         wall_s = time.perf_counter() - start
         m = metrics(traj)
         progress.update()
@@ -441,7 +475,10 @@ def fly(args: argparse.Namespace) -> int:
             progress.set_postfix_str("writing CSV")
             traj.to_csv(out / "trajectory.csv")
             with open(out / "metrics.json", "w") as f:
-                json.dump({"events": traj.events, "metrics": m}, f, indent=2)
+                record = {"events": traj.events, "metrics": m}
+                if report is not None:
+                    record["landing"] = report
+                json.dump(record, f, indent=2)
             progress.update()
             written = ["trajectory.csv", "metrics.json"]
             if not args.no_figures:
@@ -449,6 +486,12 @@ def fly(args: argparse.Namespace) -> int:
 
                 progress.set_postfix_str("drawing figures")
                 written += [p.name for p in save_figures(traj, out).values()]
+                if report is not None:
+                    from tetherfly.landing import plot_approaches
+
+                    fig = plot_approaches([(f"{args.wind} seed {args.seed}", traj, report)])
+                    fig.savefig(out / APPROACH_FIGURE)
+                    written.append(APPROACH_FIGURE)
                 progress.update()
             if args.replay:
                 from tetherfly import replay
@@ -460,6 +503,11 @@ def fly(args: argparse.Namespace) -> int:
             raise UserError(f"--out: cannot write to {out}: {err.strerror or err}") from err
     for line in summary_lines(traj, m, wall_s):
         print(line)
+    if report is not None:
+        from tetherfly.landing import landing_lines
+
+        for line in landing_lines(report):
+            print(line)
     print()
     print(f"Wrote {', '.join(written)} to {out}")
     return 0

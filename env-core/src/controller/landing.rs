@@ -70,8 +70,10 @@ pub struct LandingParams {
     /// Look-ahead L_la of the axis-following law (m). [EST: a lateral time constant L_la / V
     /// of about 3 s, three times the course loop's 1 / K_phi] (default: 30)
     pub lookahead_m: f64,
-    /// Shortest look-ahead, near the touchdown point (m). [EST] (default: 8)
-    pub min_lookahead_m: f64,
+    /// Shortest look-ahead near the touchdown point, as a time at the ground speed (s).
+    /// [EST, measured: a fixed 8 m at 13.6 m/s (0.6 s, shorter than the course loop's 1 s)
+    /// made the aircraft weave +-1.5 m across the axis in the final] (default: 0.8)
+    pub min_lookahead_s: f64,
     /// Distance D_final at which the final begins, and the go-around is decided (m). [EST,
     /// measured: from 30-40 m a go-around's turn (R_min = 20 m) ends over the station]
     /// (default: 50)
@@ -137,7 +139,7 @@ impl Default for LandingParams {
             approach_altitude_m: 6.0,
             glide_slope_rad: 0.07,
             lookahead_m: 30.0,
-            min_lookahead_m: 8.0,
+            min_lookahead_s: 0.8,
             final_distance_m: 50.0,
             go_around_lateral_m: 6.0,
             go_around_height_m: 2.0,
@@ -228,13 +230,7 @@ impl LandingParams {
             "rad",
         )?;
         check_positive(&f("lookahead_m"), self.lookahead_m, 500.0, "m")?;
-        check_range(
-            &f("min_lookahead_m"),
-            self.min_lookahead_m,
-            0.5,
-            self.lookahead_m,
-            "m (up to lookahead_m)",
-        )?;
+        check_range(&f("min_lookahead_s"), self.min_lookahead_s, 0.1, 20.0, "s")?;
         check_range(
             &f("final_distance_m"),
             self.final_distance_m,
@@ -462,8 +458,8 @@ impl LandingGuidance {
         let (cx, cy) = if self.phase == Phase::LandingOutbound {
             self.axis_point_xy(p.outbound_distance_m, self.side * p.outbound_offset_m)
         } else {
-            let la =
-                (x * p.lookahead_m / p.outbound_distance_m).clamp(p.min_lookahead_m, p.lookahead_m);
+            let shortest = (p.min_lookahead_s * speed).min(p.lookahead_m);
+            let la = (x * p.lookahead_m / p.outbound_distance_m).clamp(shortest, p.lookahead_m);
             self.axis_point_xy((x - la).max(-la), 0.0)
         };
         let course_ref_rad = (cy - py).atan2(cx - px);

@@ -15,8 +15,19 @@ from tetherfly import _core
 from tetherfly._core import ParameterError
 from tetherfly.replay.episodes import ReplayEpisode, line_nodes
 
-#: Colour of each mission phase (the core's ``PHASE_NAMES``, in order).
-PHASE_COLORS = ("#8c8c8c", "#ff7f0e", "#9467bd", "#1f77b4")
+#: Colour of each mission phase (the core's ``PHASE_NAMES``, in order): the paper's four, then
+#: the landing's five (outbound, approach, final, flare, roll-out) in greens.
+PHASE_COLORS = (
+    "#8c8c8c",
+    "#ff7f0e",
+    "#9467bd",
+    "#1f77b4",
+    "#c7e9c0",
+    "#a1d99b",
+    "#74c476",
+    "#31a354",
+    "#006d2c",
+)
 #: Colours of the episodes' time series (cycled).
 EPISODE_COLORS = (
     "#1f77b4",
