@@ -19,8 +19,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from tetherfly import _core
-from tetherfly._core import ParameterError
-from tetherfly.simulate import Trajectory, _trajectory_from_core
+from tetherfly.simulate import Trajectory, _mission_config_json, _trajectory_from_core
 
 #: Phase names of the landing (``Trajectory.phase`` values from the landing order on).
 LANDING_PHASES = tuple(p for p in _core.PHASE_NAMES if p.startswith("landing_"))
@@ -45,14 +44,7 @@ def simulate_cycle(
     ``peak_normal_n``, ``side_strike_s``), ``time_to_land_s`` and the approach's tension and
     slack figures. Only the 6-DOF plant feels the landing deck.
     """
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ParameterError(f"seed: expected a non-negative integer, got {seed!r}")
-    opts = {"duration_s": duration_s, "wind": wind, "plant": plant, **options}
-    try:
-        options_json = json.dumps(opts, allow_nan=False)
-    except (TypeError, ValueError) as err:
-        raise ParameterError(f"options are not JSON-serialisable: {err}") from err
-    config_json = _core.mission_config(options_json)
+    config_json = _mission_config_json(duration_s, wind, seed, plant, options)
     result = _core.simulate_cycle(config_json, int(seed), float(landing_order_after_s))
     traj = _trajectory_from_core(result, json.loads(config_json), int(seed))
     return traj, dict(result["landing"])

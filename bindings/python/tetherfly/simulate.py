@@ -175,6 +175,20 @@ def simulate(
     options win over the nested ones. The same seed gives bitwise the same trajectory. Unknown
     options or bad values raise :class:`tetherfly.ParameterError` naming them.
     """
+    config_json = _mission_config_json(duration_s, wind, seed, plant, options)
+    result = _core.simulate(config_json, int(seed))
+    return _trajectory_from_core(result, json.loads(config_json), int(seed))
+
+
+def _mission_config_json(
+    duration_s: float,
+    wind: str | dict[str, Any],
+    seed: int,
+    plant: str,
+    options: dict[str, Any],
+) -> str:
+    """The validated MissionParams JSON of :func:`simulate`'s arguments (also the landing
+    cycle's, :func:`tetherfly.landing.simulate_cycle`)."""
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ParameterError(f"seed: expected a non-negative integer, got {seed!r}")
     opts = {"duration_s": duration_s, "wind": wind, "plant": plant, **options}
@@ -182,9 +196,7 @@ def simulate(
         options_json = json.dumps(opts, allow_nan=False)
     except (TypeError, ValueError) as err:
         raise ParameterError(f"options are not JSON-serialisable: {err}") from err
-    config_json = _core.mission_config(options_json)
-    result = _core.simulate(config_json, int(seed))
-    return _trajectory_from_core(result, json.loads(config_json), int(seed))
+    return _core.mission_config(options_json)
 
 
 def _trajectory_from_core(result: dict[str, Any], config: dict[str, Any], seed: int) -> Trajectory:
