@@ -41,6 +41,7 @@ __all__ = [
     "mission_config",
     "simulate",
     "measure_overhead",
+    "simulate_cycle",
     "TaskEnv",
     "TaskState",
     "ReferencePolicy",
@@ -152,6 +153,9 @@ class TaskState:
         """The serialised form (JSON), as pickling writes it."""
     def __copy__(self) -> TaskState: ...
     def __deepcopy__(self, memo: Any, /) -> TaskState: ...
+
+def simulate_cycle(config_json: str, seed: int, landing_order_after_s: float) -> dict[str, Any]:
+    """The whole cycle with a landing: as simulate(), plus "landing", the landing report."""
 
 @final
 class TaskEnv:

@@ -22,6 +22,7 @@
 
 mod coordinated_winch;
 mod high_level;
+mod landing;
 mod low_level;
 mod pattern;
 
@@ -31,8 +32,10 @@ pub use coordinated_winch::{
     CoordinatedWinchLaw, CoordinatedWinchParams, CoordinatedWinchTerms, LinkSignals,
 };
 pub use high_level::{
-    HighLevelController, HighLevelOutput, HighLevelParams, HighLevelState, Phase, TurnRule,
+    HighLevelController, HighLevelOutput, HighLevelParams, HighLevelState, PHASE_COUNT, Phase,
+    TurnRule,
 };
+pub use landing::{LandingGuidance, LandingOutput, LandingParams};
 pub use low_level::{LowLevelController, LowLevelGains, LowLevelParams, ReferenceRate};
 pub use pattern::{Pattern, Target, TurnSense};
 

@@ -1,0 +1,137 @@
+//! The whole cycle with a landing in a wind preset: the landing report, and a trace of the
+//! landing (every 0.5 s, every sample in the last 2 s before the outcome).
+//!
+//! cargo run --release -p tetherfly-core --example landing -- [preset] [seed] [trace]
+//! cargo run --release -p tetherfly-core --example landing -- summary [seeds] [preset...]
+//!
+//! `summary` counts the outcomes over seeds 1..=seeds per preset, with the aircraft's lateral
+//! offset and height above the deck where it passes the cradle's waiting point.
+
+use tetherfly_core::landing::{CycleParams, run_cycle};
+
+/// The preset's cycle with `TETHERFLY_CYCLE_PATCH` (a JSON object merged into the
+/// CycleParams, e.g. `{"landing": {"glide_slope_rad": 0.06}}`) applied, for sweeps.
+fn cycle(preset: &str) -> Result<CycleParams, Box<dyn std::error::Error>> {
+    fn merge(a: &mut serde_json::Value, b: &serde_json::Value) {
+        match (a, b) {
+            (serde_json::Value::Object(a), serde_json::Value::Object(b)) => {
+                for (k, v) in b {
+                    merge(a.entry(k.clone()).or_insert(serde_json::Value::Null), v);
+                }
+            }
+            (a, b) => *a = b.clone(),
+        }
+    }
+    let mut p = CycleParams::preset(preset)?;
+    if let Ok(patch) = std::env::var("TETHERFLY_CYCLE_PATCH") {
+        let mut v = serde_json::to_value(&p)?;
+        if v["landing"].is_null() {
+            v["landing"] = serde_json::to_value(p.landing_params())?;
+        }
+        merge(&mut v, &serde_json::from_str(&patch)?);
+        p = serde_json::from_value(v)?;
+    }
+    Ok(p)
+}
+
+fn summary(seeds: u64, presets: &[String]) -> Result<(), Box<dyn std::error::Error>> {
+    for preset in presets {
+        let p = cycle(preset)?;
+        let x_td = p.landing_params().touchdown_xyz_m[0];
+        let z_td = p.landing_params().touchdown_xyz_m[2];
+        let mut outcomes = std::collections::BTreeMap::<String, u32>::new();
+        let mut passes = Vec::new();
+        for seed in 1..=seeds {
+            let c = run_cycle(&p, seed)?;
+            let r = &c.landing;
+            let key = match (&r.outcome, &r.cause) {
+                (Some(o), Some(cause)) => format!("{}:{cause}", o.name()),
+                (Some(o), None) => o.name().to_string(),
+                (None, _) => "undecided".to_string(),
+            };
+            *outcomes.entry(key).or_default() += 1;
+            let order = r.events.order_s.unwrap_or(f64::INFINITY);
+            let pass = c.log.records.windows(2).find(|w| {
+                w[0].t_s > order
+                    && w[0].position_xyz_m[0] > x_td
+                    && w[1].position_xyz_m[0] <= x_td
+                    && w[1].position_xyz_m[1].abs() < 5.0
+            });
+            if let Some(w) = pass {
+                passes.push((w[1].position_xyz_m[1], w[1].position_xyz_m[2] - z_td));
+            }
+        }
+        let fmt: Vec<String> = passes
+            .iter()
+            .map(|(y, h)| format!("({y:+.2}, {h:+.2})"))
+            .collect();
+        println!("{preset}: {outcomes:?}");
+        println!(
+            "  (lateral m, height above deck m) passing the cradle: {}",
+            fmt.join(" ")
+        );
+    }
+    Ok(())
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    if args.get(1).map(String::as_str) == Some("summary") {
+        let seeds: u64 = args.get(2).map_or(Ok(10), |s| s.parse())?;
+        return summary(seeds, &args[3.min(args.len())..]);
+    }
+    let preset = args.get(1).map_or("calm", String::as_str);
+    let seed: u64 = args.get(2).map_or(Ok(1), |s| s.parse())?;
+    let trace = args.get(3).is_some();
+    let p = cycle(preset)?;
+    let c = run_cycle(&p, seed)?;
+    let r = &c.landing;
+    println!("{preset} seed {seed}: {:?} cause {:?}", r.outcome, r.cause);
+    println!("  touchdown {:?}", r.events.touchdown);
+    println!("  latch     {:?}", r.events.latch);
+    println!(
+        "  order {:?} time_to_land {:?} peak N {:.1} tension p50/p95/max {:?}/{:?}/{:?} slack max {:?} final {:?}",
+        r.events.order_s,
+        r.time_to_land_s,
+        r.events.peak_normal_n,
+        r.approach_tension_p50_n,
+        r.approach_tension_p95_n,
+        r.approach_tension_max_n,
+        r.approach_slack_max_m,
+        r.final_slack_max_m
+    );
+    if trace {
+        let order = r.events.order_s.unwrap_or(f64::INFINITY);
+        let end = c.log.records.last().map_or(0.0, |x| x.t_s);
+        for (i, x) in c.log.records.iter().enumerate() {
+            let late = x.t_s > end - 3.0;
+            if x.t_s >= order && (late || i % 25 == 0) {
+                println!(
+                    "t {:6.2} ph {} p ({:7.2} {:6.2} {:6.2}) v ({:6.2} {:5.2} {:5.2}) va {:5.2} ref {:5.2} roll {:5.1} pitch {:5.1}/{:5.1} T {:5.2} slack {:5.2} L {:6.2} xs {:.3} wr {:6.2} s {:5.2} sv {:6.2} slide {}",
+                    x.t_s,
+                    x.phase,
+                    x.position_xyz_m[0],
+                    x.position_xyz_m[1],
+                    x.position_xyz_m[2],
+                    x.velocity_xyz_m_s[0],
+                    x.velocity_xyz_m_s[1],
+                    x.velocity_xyz_m_s[2],
+                    x.airspeed_m_s,
+                    x.altitude_ref_m,
+                    x.roll_rad.to_degrees(),
+                    x.pitch_rad.to_degrees(),
+                    x.pitch_ref_rad.to_degrees(),
+                    x.tether_tension_n,
+                    x.slack_length_m,
+                    x.tether_length_m,
+                    x.spring_compression_m,
+                    x.winch_speed_m_s,
+                    x.slide_position_m,
+                    x.slide_speed_m_s,
+                    x.on_slide
+                );
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,53 @@
+//! The whole cycle with a landing (issue 17) in calm air: the reference landing controller
+//! flies from the settled figure-of-eight back onto the slide's cradle, the latch closes within
+//! the touchdown box and the slide comes to rest.
+#![allow(clippy::unwrap_used)]
+
+use tetherfly_core::landing::{CycleParams, LandingOutcome, run_cycle};
+
+#[test]
+fn calm_cycle_lands_on_the_cradle_within_the_touchdown_box() {
+    let p = CycleParams::preset("calm").unwrap();
+    let c = run_cycle(&p, 1).unwrap();
+    let r = &c.landing;
+    assert_eq!(r.outcome, Some(LandingOutcome::Landed), "{r:?}");
+    let td = r.events.touchdown.unwrap();
+    let latch = r.events.latch.unwrap();
+    let b = &p.touchdown_box;
+    assert!(td.sink_speed_m_s < b.max_sink_m_s, "{td:?}");
+    assert!(
+        td.roll_rad.abs() < b.max_roll_rad && td.heading_error_rad.abs() < 0.1,
+        "{td:?}"
+    );
+    assert!(td.across_m.abs() < 0.1, "lateral {}", td.across_m);
+    assert!(latch.speed_relative_to_slide_m_s <= p.mission.sim.deck.latch_speed_m_s);
+    assert!(latch.along_m.abs() <= p.mission.sim.deck.latch_half_length_m);
+    // Ordered after the settled eight (60 s), landed within a minute of the order.
+    let order = r.events.order_s.unwrap();
+    assert!(order >= p.landing_order_after_s);
+    assert!(r.time_to_land_s.unwrap() < 60.0, "{:?}", r.time_to_land_s);
+    assert!(r.events.peak_normal_n < b.max_normal_force_n);
+    // The slight tension: the approach's median below the take-off law's zone b.
+    assert!(r.approach_tension_p50_n.unwrap() < 1.5, "{r:?}");
+    // The aircraft ends held on the cradle, at rest.
+    let last = c.log.records.last().unwrap();
+    assert!(last.on_slide);
+    assert!(last.slide_speed_m_s.abs() < 0.05);
+}
+
+#[test]
+fn a_latch_slower_than_the_catch_does_not_close_fast_and_the_landing_is_not_a_success() {
+    let mut p = CycleParams::preset("calm").unwrap();
+    // The catch brings the aircraft to the cradle about 2 m/s faster than the slide; the
+    // cradle's friction rubs off about 0.9 m/s over its 0.6 m: a 0.5 m/s latch cannot close on
+    // the first pass.
+    p.mission.sim.deck.latch_speed_m_s = 0.5;
+    let c = run_cycle(&p, 1).unwrap();
+    let r = &c.landing;
+    assert!(r.outcome.is_some(), "{r:?}");
+    assert_ne!(r.outcome, Some(LandingOutcome::Landed), "{r:?}");
+    assert!(r.events.touchdown.unwrap().speed_relative_to_slide_m_s > 0.5);
+    if let Some(latch) = r.events.latch {
+        assert!(latch.speed_relative_to_slide_m_s <= 0.5, "{latch:?}");
+    }
+}
