@@ -36,8 +36,8 @@ from tetherfly._core import ParameterError
 from tetherfly.render import HumanWindow, PathTrace, Renderer
 
 __all__ = [
-    "EPISODE_OPTION_KEYS",
     "COORDINATED_FIGURE_EIGHT_ID",
+    "EPISODE_OPTION_KEYS",
     "FIGURE_EIGHT_ID",
     "TAKEOFF_FIGURE_EIGHT_ID",
     "CoordinatedFigureEightEnv",
