@@ -314,7 +314,7 @@ def test_a_tampered_log_is_refused_and_changes_nothing() -> None:
     state = env.unwrapped.get_state()
     text = state.core.to_json()
     tampered = EnvState(
-        core=_core.TaskState(text.replace('"actions":[', '"actions":[' + "[0,0,0]," * 2000)),
+        core=_core.TaskState(text.replace('"actions":[', '"actions":[' + "[0,0,0,0]," * 2000)),
         np_random=state.np_random,
         np_random_seed=state.np_random_seed,
         phase=state.phase,
