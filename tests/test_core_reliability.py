@@ -113,8 +113,9 @@ def test_arguments_that_alias_the_outputs_are_value_errors_naming_them(batch) ->
     # The actions and the seeds are copied before the outputs are written: no conflict.
     batch.step(batch.obs[:, :3].astype(np.float32))
     batch.step(zeros, reset_seeds=batch.t_s.view(np.uint64))
-    with pytest.raises(ValueError, match="reset_seeds"):
-        batch.step(zeros, reset_seeds=batch.obs.view(np.uint64))
+    batch.step(zeros, reset_seeds=batch.obs.reshape(-1)[:6].view(np.uint64))
+    with pytest.raises(ValueError, match="reset_seeds"):  # of another length than num_envs
+        batch.step(zeros, reset_seeds=batch.obs.reshape(-1)[:8].view(np.uint64))
     with pytest.raises(ValueError, match="mask"):
         batch.reset(0, mask=batch.terminated[:2])
     batch.reset(0, mask=batch.autoreset | True)
@@ -167,12 +168,15 @@ def test_a_copied_task_env_continues_the_seed_sequence(how: str) -> None:
     env.reset()
     env.step(np.zeros(3))
     twin = pickle.loads(pickle.dumps(env)) if how == "pickle" else copy.deepcopy(env)
-    with pytest.raises(tetherfly.TetherflyError, match="reset"):
-        twin.step(np.zeros(3))  # the copy has no episode (documented)
+    # The copy continues the episode exactly (issue 16, state snapshots), then the seeds.
+    for _ in range(5):
+        a = np.full(3, 0.3)
+        np.testing.assert_array_equal(twin.step(a)[0], env.step(a)[0])
+        assert twin.telemetry()["t_s"] == env.telemetry()["t_s"]
     for _ in range(3):
         np.testing.assert_array_equal(twin.reset(), env.reset())
         assert twin.telemetry()["t_s"] == env.telemetry()["t_s"]
-    with pytest.raises(tetherfly.ParameterError, match="snapshot"):
+    with pytest.raises(tetherfly.ParameterError, match=r"state\.format"):
         env.__setstate__('{"format": 99, "seed_sequence": {"state": 1, "increment": 1}}')
 
 
@@ -182,7 +186,12 @@ def test_a_copied_batch_continues_every_sub_env_s_seed_sequence(how: str) -> Non
     core.reset()
     core.reset(mask=np.array([True, False, True]))
     twin = pickle.loads(pickle.dumps(core)) if how == "pickle" else copy.deepcopy(core)
-    assert twin.without_episode().all()
+    # Every sub-env's episode is copied (issue 16), then the seed streams continue.
+    assert not twin.without_episode().any()
+    actions = np.full((3, 3), -0.2, dtype=np.float32)
+    twin.step(actions)
+    core.step(actions)
+    np.testing.assert_array_equal(twin.obs, core.obs)
     for _ in range(2):
         core.reset()
         twin.reset()

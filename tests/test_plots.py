@@ -18,8 +18,7 @@ UNIT = re.compile(r"\(([^()]+)\)\s*$")
 
 @pytest.fixture(scope="module")
 def flight() -> tetherfly.Trajectory:
-    # Front wind: the course crosses +-180 deg, and the glider stalls briefly in a turn (an
-    # event drawn in red).
+    # Front wind: the course crosses +-180 deg.
     return tetherfly.simulate(duration_s=120.0, wind="front", seed=3)
 
 
@@ -63,7 +62,10 @@ def test_the_course_has_no_jump_and_the_switches_stay_steps(flight) -> None:
     fig.clear()
 
 
-def test_the_event_lines_are_labelled(flight) -> None:
+def test_the_event_lines_are_labelled() -> None:
+    # The strong front wind (model version 1's): the glider stalls briefly in a turn at 27 s,
+    # an event drawn in red (the paper's 3.5 m/s winds no longer stall).
+    flight = tetherfly.simulate(duration_s=60.0, wind="front_strong", seed=1)
     fig = plots.plot_altitude(flight)
     texts = " ".join(t.get_text() for t in fig.axes[0].texts)
     for label in ("lift-off", "safe altitude", "figure-of-eight", "stall"):

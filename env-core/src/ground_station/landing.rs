@@ -139,20 +139,23 @@ impl LandingStationParams {
         rail_length_m: f64,
     ) -> Result<(), ParamError> {
         let f = |name: &str| format!("{prefix}.{name}");
-        check_range(
-            &f("tension_n"),
-            self.tension_n,
-            0.0,
-            0.5 * stiffness_n_m * travel_m,
-            "N (within what the spring measures, k travel / 2)",
-        )?;
-        check_range(
-            &f("near_tension_n"),
-            self.near_tension_n,
-            0.0,
-            0.5 * stiffness_n_m * travel_m,
-            "N (within what the spring measures, k travel / 2)",
-        )?;
+        // The bound is derived from the tensioner's fields: the message names them.
+        let measurable = format!(
+            "N (within what the spring measures: tensioner.stiffness_n_m = {stiffness_n_m} x \
+             tensioner.travel_m = {travel_m} / 2)"
+        );
+        for (name, value) in [
+            ("tension_n", self.tension_n),
+            ("near_tension_n", self.near_tension_n),
+        ] {
+            check_range(
+                &f(name),
+                value,
+                0.0,
+                0.5 * stiffness_n_m * travel_m,
+                &measurable,
+            )?;
+        }
         check_positive(&f("near_length_m"), self.near_length_m, 150.0, "m")?;
         check_range(
             &f("far_length_m"),
