@@ -16,137 +16,23 @@
 pub use crate::aircraft::PlantKind;
 pub use crate::ground_station::LauncherParams;
 
-use crate::aircraft::{
-    AircraftParams, AirframeState, Plant, PlantLoads, SimplifiedParams, SixDofAircraft,
-};
-use crate::error::{Error, ParamError, check_range};
+use crate::aircraft::{AirframeState, Plant, PlantLoads, SixDofAircraft};
+use crate::error::{Error, ParamError};
 use crate::frames::{Vec3, xyz_from_ned};
-use crate::ground_station::{
-    Cradle, Deck, DeckParams, DeckPosition, GroundStation, GroundStationParams, Launcher, SlideLoad,
-};
+use crate::ground_station::{GroundStation, Launcher, SlideLoad};
 use crate::measurements::{ControlInputs, GroundMeasurements, OnboardMeasurements};
 use crate::rng::{SimRng, sim_rng};
-use crate::sensors::{SensorParams, Sensors};
-use crate::tether::{Tether, TetherEnds, TetherLoads, TetherParams};
-use crate::touchdown::{Landing, LandingEvents};
+use crate::sensors::Sensors;
+use crate::tether::{Tether, TetherEnds, TetherLoads};
+use crate::touchdown::Landing;
 use crate::trim::Trim;
-use crate::wind::{Wind, WindParams};
+use crate::wind::Wind;
 use serde::{Deserialize, Serialize};
 
-/// Farthest plausible position from the ground station (m): the line is at most 150 m long;
-/// after a release the glider cannot glide 10 km in a simulated mission.
-pub const MAX_PLAUSIBLE_DISTANCE_M: f64 = 1.0e4;
-/// Fastest plausible speed over ground (m/s): the glider dives at about 40 m/s and the
-/// strongest wind is tens of m/s; 200 m/s is reached only by a diverging integration.
-pub const MAX_PLAUSIBLE_SPEED_M_S: f64 = 200.0;
+mod cradle;
+mod params;
 
-/// Everything that defines a simulation.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct SimParams {
-    /// Physics step (s); see the module docs for the stability margin. (default: 0.001)
-    pub dt_s: f64,
-    /// The aircraft model. (default: 6-DOF)
-    pub plant: PlantKind,
-    pub aircraft: AircraftParams,
-    pub simplified: SimplifiedParams,
-    pub tether: TetherParams,
-    pub ground_station: GroundStationParams,
-    pub wind: WindParams,
-    pub sensors: SensorParams,
-    pub launcher: LauncherParams,
-    /// The landing deck and its latch, active from the landing order on.
-    pub deck: DeckParams,
-    /// Direction of the rails, gamma_to (rad, from X toward Y). (default: 0)
-    pub takeoff_course_rad: f64,
-}
-
-impl Default for SimParams {
-    fn default() -> Self {
-        Self {
-            dt_s: 0.001,
-            plant: PlantKind::SixDof,
-            aircraft: AircraftParams::default(),
-            simplified: SimplifiedParams::default(),
-            tether: TetherParams::default(),
-            ground_station: GroundStationParams::default(),
-            wind: WindParams::calm(),
-            sensors: SensorParams::default(),
-            launcher: LauncherParams::default(),
-            deck: DeckParams::default(),
-            takeoff_course_rad: 0.0,
-        }
-    }
-}
-
-impl SimParams {
-    pub fn validate(&self) -> Result<(), ParamError> {
-        check_range(
-            "dt_s",
-            self.dt_s,
-            1e-5,
-            0.002,
-            "s (the tensioner mode needs dt <= 2 ms)",
-        )?;
-        check_range(
-            "takeoff_course_rad",
-            self.takeoff_course_rad,
-            -std::f64::consts::PI,
-            std::f64::consts::PI,
-            "rad",
-        )?;
-        self.aircraft.validate()?;
-        self.simplified.validate()?;
-        self.tether.validate()?;
-        self.ground_station
-            .validate()
-            .map_err(|e| e.within("ground_station"))?;
-        self.wind.validate()?;
-        self.sensors.validate()?;
-        self.launcher.validate()?;
-        self.deck.validate()?;
-        self.check_line_at_rest()
-    }
-
-    /// The line paid out from the drum at rest ([`Simulation::new`]: the internal path, less
-    /// the tensioner loop at its mid-zone compression, plus the free line from the slide
-    /// pulley to the aircraft on the cradle) must lie within the winch's
-    /// [min_tether_out_m, max_tether_out_m]: checked here, naming the fields, rather than when
-    /// a reset builds the ground station.
-    fn check_line_at_rest(&self) -> Result<(), ParamError> {
-        let gs = &self.ground_station;
-        let [forward_m, up_m] = self.launcher.cradle_offset_m;
-        let free_m = forward_m.hypot(up_m);
-        let x_s0 = gs.initial_spring_compression_m();
-        let out_m = gs.internal_path_m - 2.0 * x_s0 + free_m;
-        let (lo, hi) = (gs.winch.min_tether_out_m, gs.winch.max_tether_out_m);
-        if (lo..=hi).contains(&out_m) {
-            return Ok(());
-        }
-        let (field, value) = if out_m < lo {
-            ("ground_station.winch.min_tether_out_m", lo)
-        } else {
-            ("ground_station.winch.max_tether_out_m", hi)
-        };
-        Err(ParamError::derived(
-            field,
-            value,
-            format!(
-                "{} the line out at rest, {out_m:.3} m = internal_path_m - 2 x_s0 + the {free_m:.3} \
-                 m from the slide pulley to the cradle (x_s0 = (x_s_i_m + x_s_ii_m) / 2 = \
-                 {x_s0:.3} m)",
-                if out_m < lo { "at most" } else { "at least" }
-            ),
-            &[
-                ("ground_station.internal_path_m", gs.internal_path_m),
-                ("ground_station.control.x_s_i_m", gs.control.x_s_i_m),
-                ("ground_station.control.x_s_ii_m", gs.control.x_s_ii_m),
-                ("launcher.cradle_offset_m[0]", forward_m),
-                ("launcher.cradle_offset_m[1]", up_m),
-            ],
-        ))
-    }
-}
+pub use params::{MAX_PLAUSIBLE_DISTANCE_M, MAX_PLAUSIBLE_SPEED_M_S, SimParams};
 
 /// Where the aircraft is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -318,51 +204,6 @@ impl Simulation {
 
     pub fn tether_attached(&self) -> bool {
         self.tether_attached
-    }
-
-    /// The landing order: from the next step the deck's contact acts on the aircraft and the
-    /// ground station runs its landing mode (docs/model.md, "Landing deck and latch"). Only the
-    /// 6-DOF aircraft feels the deck (the paper's model has no external force but the line's);
-    /// a second call does nothing.
-    pub fn begin_landing(&mut self) {
-        if self.landing.is_none() {
-            let deck = Deck::new(
-                &self.p.deck,
-                &self.launcher,
-                self.p.ground_station.slide.rail_length_m,
-            );
-            self.landing = Some(Landing::new(deck, self.p.takeoff_course_rad, self.time_s()));
-            self.gs.begin_landing(self.time_s());
-        }
-    }
-
-    /// The landing's events; `None` before the landing order.
-    pub fn landing_events(&self) -> Option<&LandingEvents> {
-        self.landing.as_ref().map(|l| &l.events)
-    }
-
-    /// The deck, from the landing order on.
-    pub fn deck(&self) -> Option<&Deck> {
-        self.landing.as_ref().map(|l| &l.deck)
-    }
-
-    /// Where the aircraft is relative to the deck and the cradle now, from the landing order
-    /// on.
-    pub fn deck_position(&self) -> Option<DeckPosition> {
-        let l = self.landing.as_ref()?;
-        let gs = &self.gs;
-        Some(l.deck.locate(
-            &self.launcher,
-            gs.slide_position_m(),
-            gs.slide_speed_m_s(),
-            &self.plant.position_ned_m(),
-            &self.plant.velocity_ned_m_s(),
-        ))
-    }
-
-    /// True once the cradle's latch has captured the landing aircraft.
-    pub fn latched(&self) -> bool {
-        self.landing.as_ref().is_some_and(|l| l.latched)
     }
 
     pub fn params(&self) -> &SimParams {
@@ -551,58 +392,6 @@ impl Simulation {
         self.last_wind_ned_m_s = wind;
         self.steps += 1;
         self.check_finite()
-    }
-
-    /// Applies the cradle's verdict of this step: lift-off, or held on the slide.
-    fn ride_cradle(&mut self, t: f64, cradle: Cradle, wind: &Vec3) {
-        match cradle {
-            Cradle::Released => {
-                self.contact = Contact::Flying;
-                self.events.liftoff_s = Some(t);
-                self.events.liftoff_slide_travel_m = Some(self.gs.slide_position_m());
-            }
-            Cradle::Holds {
-                position_ned_m,
-                velocity_ned_m_s,
-                accel_m_s2,
-            } => {
-                let yaw_rad = match &self.landing {
-                    Some(l) if l.latched => l.approach_yaw_rad(),
-                    _ => self.launcher.cradle_yaw_rad(),
-                };
-                self.plant.hold(
-                    position_ned_m,
-                    velocity_ned_m_s,
-                    &self.launcher.rail_dir_ned(),
-                    accel_m_s2,
-                    self.p.launcher.cradle_pitch_rad,
-                    yaw_rad,
-                    wind,
-                )
-            }
-        }
-    }
-
-    /// Records the touchdown and closes the latch when the landing aircraft is in its box: the
-    /// cradle holds it from the next step on.
-    fn check_latch(&mut self, t: f64, touching: bool) {
-        let Some(landing) = &mut self.landing else {
-            return;
-        };
-        let plant = &self.plant;
-        let wind = self.last_wind_ned_m_s;
-        if landing.after_step(
-            t,
-            touching,
-            &self.launcher,
-            &self.gs,
-            &plant.position_ned_m(),
-            &plant.velocity_ned_m_s(),
-            || plant.true_measurements(&wind),
-        ) {
-            self.contact = Contact::OnSlide;
-            self.gs.close_latch();
-        }
     }
 
     fn check_flight_events(&mut self, t: f64) {

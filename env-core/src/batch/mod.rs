@@ -34,6 +34,7 @@
 mod episodes;
 mod outputs;
 mod pool;
+mod slot;
 
 use thiserror::Error;
 
@@ -41,13 +42,14 @@ pub use episodes::EpisodeSummary;
 pub use outputs::{BATCH_OUTPUTS, BatchBuffers, BatchOut, NUM_REWARD_TERMS, OutputSpec, Width};
 pub use pool::{CALLER_SPIN_S, WorkerPool};
 
-use crate::controller::{HighLevelState, Target};
+use crate::controller::HighLevelState;
 use crate::error::ParamError;
 use crate::task::{
-    ActionValue, MAX_ACTION_DIM, ReferencePolicy, StepOutcome, TaskEnv, TaskEnvSnapshot, TaskError,
-    TaskParams, TerminationCause, check_action,
+    ActionValue, MAX_ACTION_DIM, ReferencePolicy, TaskEnv, TaskEnvSnapshot, TaskError, TaskParams,
+    check_action,
 };
 use outputs::Record;
+use slot::{Slot, Status, step_slot};
 
 /// Below this many 50 Hz control ticks per batch call (sub-envs x ticks per decision) the batch
 /// steps serially: waking a sleeping worker costs about as much as a few env steps, so a small
@@ -160,119 +162,6 @@ pub struct BatchOptions {
     /// [`BatchEnv::take_episodes`]. Off by default: recording costs a telemetry record per
     /// sub-env and control tick.
     pub record_episodes: bool,
-}
-
-/// Where a sub-env stands between calls.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Status {
-    NotReset,
-    /// Its last reset (or autoreset) failed: no episode until a reset succeeds.
-    ResetFailed,
-    Running,
-    /// Its episode ended: NEXT_STEP resets it at the next step, DISABLED refuses to step it.
-    Ended,
-}
-
-/// One sub-env and what its last call produced (written to the caller's buffers after the
-/// parallel part, so that the parallel part only touches this slot and its rows).
-#[derive(Debug, Clone)]
-struct Slot {
-    env: TaskEnv,
-    status: Status,
-    record: Record,
-    /// The error of the last call, if it failed for this sub-env (kept here rather than
-    /// collected, so that a step allocates nothing).
-    error: Option<TaskError>,
-    /// Why its last reset failed, while it has no episode because of it (reported by
-    /// [`BatchEnv::reset_errors`] after the call that failed).
-    reset_error: Option<TaskError>,
-    /// Whether `reset_error` is new in the last call.
-    reset_failed_now: bool,
-    /// The seed of the reset that started the episode in progress, if one was given.
-    reset_seed: Option<u64>,
-    /// The episode's return so far.
-    episode_return: f64,
-    /// Its ended episodes since the last [`BatchEnv::take_episodes`] (when recording).
-    episodes: Vec<EpisodeSummary>,
-}
-
-impl Slot {
-    /// Resets the sub-env with `seed` (`None`: its seed sequence) and writes its first
-    /// observation into `row`; a failed reset leaves it without an episode (its row is then
-    /// its last observation) and keeps the error for [`BatchEnv::reset_errors`]. True if the
-    /// reset succeeded.
-    fn reset(&mut self, seed: Option<u64>, row: &mut [f32]) -> bool {
-        self.reset_failed_now = false;
-        match self.env.reset(seed) {
-            Ok(obs) => {
-                row.copy_from_slice(obs);
-                self.status = Status::Running;
-                self.reset_seed = seed;
-                self.episode_return = 0.0;
-                self.reset_error = None;
-                true
-            }
-            Err(e) => {
-                row.copy_from_slice(self.env.observation());
-                self.status = Status::ResetFailed;
-                self.reset_error = Some(e);
-                self.reset_failed_now = true;
-                false
-            }
-        }
-    }
-
-    /// The summary of the episode that just ended, when recording.
-    fn log_episode(&mut self, index: usize, out: &StepOutcome, truncated: bool) {
-        if let Some(metrics) = self.env.episode_metrics() {
-            self.episodes.push(EpisodeSummary {
-                env_index: index,
-                reset_seed: self.reset_seed,
-                episode_seed: self.env.episode_seed().unwrap_or_default(),
-                steps: self.env.steps(),
-                episode_return: self.episode_return,
-                terminated: out.terminated,
-                truncated,
-                termination: out.termination,
-                start_s: self.env.episode_start_s().unwrap_or_default(),
-                end_s: out.t_s,
-                metrics,
-            });
-        }
-    }
-}
-
-impl Record {
-    fn of_step(out: &StepOutcome, truncated: bool) -> Self {
-        Self {
-            rewards: out.reward,
-            terminated: out.terminated,
-            truncated,
-            reward_terms: out.terms.as_array(),
-            termination: TerminationCause::code(out.termination),
-            t_s: out.t_s,
-            twist_turns: out.twist_turns,
-            phase: out.phase.code(),
-            active_target: Target::code(Some(out.active_target)),
-            autoreset: false,
-            reset_failed: false,
-        }
-    }
-
-    /// A NEXT_STEP reset step: reward 0, flags false, no termination, the reset's state (or,
-    /// if the reset failed, `reset_failed` and no state: time 0, target -1).
-    fn of_reset(env: &TaskEnv, failed: bool) -> Self {
-        Self {
-            termination: -1,
-            t_s: env.time_s(),
-            twist_turns: env.twist_turns().unwrap_or_default(),
-            phase: env.phase().map_or(0, |p| p.code()),
-            active_target: Target::code(env.active_target()),
-            autoreset: true,
-            reset_failed: failed,
-            ..Self::default()
-        }
-    }
 }
 
 /// N task environments stepped together. See the module documentation.
@@ -677,45 +566,3 @@ type StepItem<'a> = (
 );
 /// What one observation's part of a policy call gets: (index, ((obs, state), action)).
 type PolicyItem<'a> = (usize, ((&'a [f32], &'a mut HighLevelState), &'a mut [f32]));
-
-/// One sub-env's part of [`BatchEnv::step`]: writes its observation row (and its final row in
-/// SAME_STEP), its record and, when an episode ends and the batch records, its summary. An
-/// autoreset that fails sets the record's `reset_failed` (see [`BatchEnv::step`]).
-#[allow(clippy::too_many_arguments)]
-fn step_slot(
-    index: usize,
-    slot: &mut Slot,
-    action: &[f32],
-    reset_seed: Option<u64>,
-    max_steps: u64,
-    same_step: bool,
-    row: &mut [f32],
-    final_row: &mut [f32],
-) -> Result<(), TaskError> {
-    slot.reset_failed_now = false;
-    if slot.status == Status::Ended {
-        // NEXT_STEP: the pending reset replaces this step (the action is ignored).
-        let failed = !slot.reset(reset_seed, row);
-        slot.record = Record::of_reset(&slot.env, failed);
-        return Ok(());
-    }
-    let outcome = slot.env.step(action)?;
-    slot.episode_return += outcome.reward;
-    // The batch's time limit can come before the task's (TimeLimit semantics).
-    let truncated = outcome.truncated || (!outcome.terminated && slot.env.steps() >= max_steps);
-    slot.record = Record::of_step(&outcome, truncated);
-    if !(outcome.terminated || truncated) {
-        row.copy_from_slice(slot.env.observation());
-        return Ok(());
-    }
-    slot.log_episode(index, &outcome, truncated);
-    slot.status = Status::Ended;
-    if same_step {
-        final_row.copy_from_slice(slot.env.observation());
-        slot.record.autoreset = true;
-        slot.record.reset_failed = !slot.reset(reset_seed, row);
-    } else {
-        row.copy_from_slice(slot.env.observation());
-    }
-    Ok(())
-}

@@ -1,11 +1,11 @@
 //! [`TaskEnv`]: one environment instance: its simulation, its RNGs and the task's state.
 
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use serde_json::Value;
 
 use super::action::{ActionValue, Command, action_dim, check_action, reel_speed_of_action};
 use super::observation::{MAX_OBS_DIM, ObservationLayout, StationLink, obs_dim, write_observation};
-use super::params::{TaskKind, TaskParams};
+use super::params::TaskParams;
 use super::reward::{
     MAX_ALTITUDE_ERROR_M, MAX_EXCESS_LINE_M, MAX_EXCESS_TWIST_TURNS, MAX_PROGRESS_SPEED_M_S,
     MAX_TENSION_N, RewardAccumulator, RewardTerms,
@@ -13,23 +13,19 @@ use super::reward::{
 use super::{TaskError, TerminationCause};
 use crate::controller::{CONTROL_PERIOD_S, LowLevelController, Pattern, Phase, References, Target};
 use crate::measurements::OnboardMeasurements;
-use crate::metrics::{FlightMetrics, Recorder, TwistCounter};
-use crate::mission::{ClosedLoop, MissionEvents, SampledSystem};
+use crate::metrics::{Recorder, TwistCounter};
+use crate::mission::{MissionEvents, SampledSystem};
 use crate::rng::SimRng;
-use crate::sim::{Contact, Simulation};
+use crate::sim::Contact;
 use crate::telemetry::{Guidance, Record};
 use crate::wind::WindParams;
 
-/// Attempts at a FigureEight reset before giving up: each failed take-off (crash, divergence,
-/// no safe altitude within [`MAX_TAKEOFF_S`]) redraws the episode with the next seed.
-pub const MAX_RESET_ATTEMPTS: u32 = 5;
-/// A FigureEight reset fails if the reference controller has not reached the safe altitude
-/// after this long (s); it does so in about 4 s in the paper's conditions.
-pub const MAX_TAKEOFF_S: f64 = 60.0;
-
 mod episode_options;
+mod inspect;
+mod reset;
 mod snapshot;
 
+pub use reset::{MAX_RESET_ATTEMPTS, MAX_TAKEOFF_S};
 pub use snapshot::{EpisodeLog, TaskEnvSnapshot};
 
 /// What one step returns besides the observation (read with [`TaskEnv::observation`]).
@@ -162,170 +158,6 @@ impl TaskEnv {
     /// The current observation (length [`TaskEnv::obs_dim`]); zeros before the first reset.
     pub fn observation(&self) -> &[f32] {
         &self.obs[..self.dim]
-    }
-
-    /// Starts a new episode and returns its first observation. `Some(seed)` restarts the seed
-    /// sequence from `seed`; `None` continues it.
-    pub fn reset(&mut self, seed: Option<u64>) -> Result<&[f32], TaskError> {
-        if let Some(s) = seed {
-            self.seed_seq = SimRng::seed_from_u64(s);
-        }
-        let log_start = self.seed_seq.clone();
-        if self.episode_params != self.next_params {
-            self.episode_params = self.next_params.clone();
-            self.pattern = self.episode_params.mission.controller.high.pattern();
-        }
-        // The recorder's and the action log's storage are reused from episode to episode.
-        let (mut recorder, mut actions) = match self.episode.take() {
-            Some(e) => (e.recorder, e.log.actions),
-            None => (None, Vec::new()),
-        };
-        let mut last = String::new();
-        let attempts = match self.episode_params.kind {
-            TaskKind::FigureEight => MAX_RESET_ATTEMPTS,
-            // From standstill nothing can fail before the agent acts.
-            TaskKind::TakeoffFigureEight => 1,
-        };
-        for _ in 0..attempts {
-            let episode_seed: u64 = self.seed_seq.random();
-            match self.start_episode(episode_seed)? {
-                Ok(mut ep) => {
-                    actions.clear();
-                    ep.log = EpisodeLog {
-                        seed_sequence: log_start,
-                        options: self.episode_options.clone(),
-                        actions,
-                    };
-                    if self.recording {
-                        let mut rec = recorder.take().unwrap_or_else(|| {
-                            Box::new(Recorder::new(&self.episode_params.mission))
-                        });
-                        rec.clear();
-                        rec.push(&Record::capture(ep.system.sim(), &self.guidance(&ep)));
-                        ep.recorder = Some(rec);
-                    }
-                    // A take-off that ends in a non-finite state has failed above already.
-                    Self::write_obs(
-                        &mut self.obs[..self.dim],
-                        &self.episode_params,
-                        &self.pattern,
-                        &ep,
-                    );
-                    self.episode = Some(ep);
-                    return Ok(self.observation());
-                }
-                Err(cause) => last = cause,
-            }
-        }
-        let changes = self.episode_params.mission_changes(6);
-        if !changes.is_empty() {
-            last.push_str(&format!(
-                "; the mission (the options' `params`) differs from the paper's in {}",
-                changes.join(", ")
-            ));
-        }
-        Err(TaskError::ResetFailed {
-            attempts,
-            cause: last,
-        })
-    }
-
-    /// Builds the episode of `episode_seed`. The outer error is a parameter error; the inner
-    /// one a failed take-off (FigureEight), to be retried with another seed.
-    fn start_episode(&self, episode_seed: u64) -> Result<Result<Episode, String>, TaskError> {
-        let mut rng = SimRng::seed_from_u64(episode_seed);
-        let wind = self
-            .episode_params
-            .wind
-            .draw(&mut rng, self.episode_params.mission.sim.takeoff_course_rad)?;
-        let sim_seed: u64 = rng.random();
-        let mut mission = self.episode_params.mission.clone();
-        mission.sim.wind = wind.clone();
-        let (mut system, low, handed_over, events) = match self.episode_params.kind {
-            TaskKind::TakeoffFigureEight => (
-                SampledSystem::new(Simulation::new(&mission.sim, sim_seed)?),
-                LowLevelController::new(&mission.controller.low)?,
-                None,
-                MissionEvents::default(),
-            ),
-            TaskKind::FigureEight => {
-                match Self::reference_takeoff(ClosedLoop::new(&mission, sim_seed)?) {
-                    Ok(parts) => parts,
-                    Err(cause) => return Ok(Err(cause)),
-                }
-            }
-        };
-        let phase = self.episode_params.kind.reset_phase();
-        let meas = system.measure();
-        let true_meas = system.sim().true_measurements();
-        let truth = true_meas.position_xyz_m;
-        // The target the reference controller chose at the switch (eq. 26), or the farthest.
-        let target = handed_over.unwrap_or_else(|| self.pattern.farthest(truth));
-        // The reference's take-off climbs straight along the slide's course, so the twist at
-        // the hand-over is the heading's change since the launch, within half a turn.
-        let mut twist = TwistCounter::new(mission.sim.takeoff_course_rad);
-        twist.push(true_meas.yaw_rad);
-        Ok(Ok(Episode {
-            low,
-            meas,
-            refs: None,
-            phase,
-            target,
-            target_distance_m: self.pattern.horizontal_distance_m(target, truth),
-            stalled_s: 0.0,
-            twist,
-            events,
-            recorder: None,
-            steps: 0,
-            episode_return: 0.0,
-            done: false,
-            start_t_s: system.sim().time_s(),
-            system,
-            wind,
-            episode_seed,
-            sim_seed,
-            log: EpisodeLog::default(),
-        }))
-    }
-
-    /// The FigureEight start: the reference controller flies until the safe-altitude switch
-    /// (eq. 26), and the agent takes over where the paper's transition begins, with the
-    /// controller's low-level loops (their memory, if any), its active target and its events;
-    /// the high level is dropped. The error is why the take-off failed.
-    fn reference_takeoff(
-        mut cl: ClosedLoop,
-    ) -> Result<
-        (
-            SampledSystem,
-            LowLevelController,
-            Option<Target>,
-            MissionEvents,
-        ),
-        String,
-    > {
-        loop {
-            if let Err(e) = cl.sample() {
-                return Err(format!("take-off diverged: {e}"));
-            }
-            if cl.sim().contact() == Contact::Crashed {
-                return Err(format!(
-                    "the reference take-off crashed at t = {:.2} s",
-                    cl.sim().time_s()
-                ));
-            }
-            if cl.controller().high().state().phase == Phase::Transition {
-                break;
-            }
-            if cl.sim().time_s() > MAX_TAKEOFF_S {
-                return Err(format!(
-                    "the reference take-off did not reach the safe altitude in {MAX_TAKEOFF_S} s"
-                ));
-            }
-        }
-        let events = *cl.events();
-        let (system, controller) = cl.into_parts();
-        let target = controller.high().state().active_target;
-        Ok((system, controller.low().clone(), target, events))
     }
 
     /// Writes the observation of `ep` into `obs`; false when a measured signal was not finite
@@ -572,107 +404,6 @@ impl TaskEnv {
             return Some(TerminationCause::TwistLimit);
         }
         None
-    }
-
-    /// The task's phase, named as the controller's: `waiting_on_slide` on the slide, `climb`
-    /// in flight below the safe altitude, `transition` from the safe altitude (where the
-    /// FigureEight episodes start) to the first zone switch, `figure_eight` after it.
-    pub fn phase(&self) -> Option<Phase> {
-        self.episode.as_ref().map(|e| e.phase)
-    }
-
-    /// The active target, `None` before the first reset.
-    pub fn active_target(&self) -> Option<Target> {
-        self.episode.as_ref().map(|e| e.target)
-    }
-
-    /// The task's pattern (targets, switching rule).
-    pub fn pattern(&self) -> &Pattern {
-        &self.pattern
-    }
-
-    /// True once the episode has terminated or been truncated (or before the first reset).
-    pub fn is_done(&self) -> bool {
-        self.episode.as_ref().is_none_or(|e| e.done)
-    }
-
-    /// Decisions taken in this episode.
-    pub fn steps(&self) -> u64 {
-        self.episode.as_ref().map_or(0, |e| e.steps)
-    }
-
-    /// The sum of this episode's rewards so far (0 before the first reset).
-    pub fn episode_return(&self) -> f64 {
-        self.episode.as_ref().map_or(0.0, |e| e.episode_return)
-    }
-
-    /// Simulated time (s) since standstill; 0 before the first reset.
-    pub fn time_s(&self) -> f64 {
-        self.episode
-            .as_ref()
-            .map_or(0.0, |e| e.system.sim().time_s())
-    }
-
-    /// The tether's net twist (turns) since the launch, None before the first reset.
-    pub fn twist_turns(&self) -> Option<f64> {
-        self.episode.as_ref().map(|ep| ep.twist.turns())
-    }
-
-    /// Simulated time (s) at which the agent took over.
-    pub fn episode_start_s(&self) -> Option<f64> {
-        self.episode.as_ref().map(|e| e.start_t_s)
-    }
-
-    /// The seed of the current episode (drawn from the seed sequence).
-    pub fn episode_seed(&self) -> Option<u64> {
-        self.episode.as_ref().map(|e| e.episode_seed)
-    }
-
-    /// The seed of the current episode's simulation (`Simulation::new`, `run_mission`).
-    pub fn sim_seed(&self) -> Option<u64> {
-        self.episode.as_ref().map(|e| e.sim_seed)
-    }
-
-    /// The wind of the current episode.
-    pub fn wind(&self) -> Option<&WindParams> {
-        self.episode.as_ref().map(|e| &e.wind)
-    }
-
-    /// The simulation of the current episode (read access: its state, for tests and viewers;
-    /// a policy must not read it).
-    pub fn simulation(&self) -> Option<&Simulation> {
-        self.episode.as_ref().map(|e| e.system.sim())
-    }
-
-    /// The seed sequence now: where the next seedless reset draws its episode seed.
-    pub fn seed_sequence(&self) -> &SimRng {
-        &self.seed_seq
-    }
-
-    /// Records the flight metrics of every episode from the next reset on (off by default: it
-    /// costs a telemetry record per 50 Hz tick and the storage of the pattern window's samples).
-    pub fn set_recording(&mut self, on: bool) {
-        self.recording = on;
-    }
-
-    /// The flight metrics of the current episode so far ([`crate::metrics`]: the episode
-    /// window from its first observation), `None` before the first reset or when not recording.
-    pub fn episode_metrics(&self) -> Option<FlightMetrics> {
-        let ep = self.episode.as_ref()?;
-        let events = MissionEvents {
-            plant: *ep.system.sim().events(),
-            ..ep.events
-        };
-        Some(ep.recorder.as_ref()?.metrics(&events))
-    }
-
-    /// Every declared signal now ([`crate::telemetry`]); `None` before the first reset. The
-    /// guidance signals are the task's: the last action's references (NaN in surfaces mode and
-    /// before the first step), the course toward the active target (eq. 28, from the true
-    /// position) and its altitude, the task's phase and target.
-    pub fn telemetry(&self) -> Option<Record> {
-        let ep = self.episode.as_ref()?;
-        Some(Record::capture(ep.system.sim(), &self.guidance(ep)))
     }
 
     fn guidance(&self, ep: &Episode) -> Guidance {

@@ -1,0 +1,187 @@
+//! [`TaskEnv::reset`]: the episode's start (the FigureEight's reference take-off, the
+//! take-off task's standstill).
+
+use rand::{Rng, SeedableRng};
+
+use super::{Episode, EpisodeLog, TaskEnv};
+use crate::controller::{LowLevelController, Phase, Target};
+use crate::metrics::{Recorder, TwistCounter};
+use crate::mission::{ClosedLoop, MissionEvents, SampledSystem};
+use crate::rng::SimRng;
+use crate::sim::{Contact, Simulation};
+use crate::task::TaskError;
+use crate::task::params::TaskKind;
+use crate::telemetry::Record;
+
+/// Attempts at a FigureEight reset before giving up: each failed take-off (crash, divergence,
+/// no safe altitude within [`MAX_TAKEOFF_S`]) redraws the episode with the next seed.
+pub const MAX_RESET_ATTEMPTS: u32 = 5;
+/// A FigureEight reset fails if the reference controller has not reached the safe altitude
+/// after this long (s); it does so in about 4 s in the paper's conditions.
+pub const MAX_TAKEOFF_S: f64 = 60.0;
+
+impl TaskEnv {
+    /// Starts a new episode and returns its first observation. `Some(seed)` restarts the seed
+    /// sequence from `seed`; `None` continues it.
+    pub fn reset(&mut self, seed: Option<u64>) -> Result<&[f32], TaskError> {
+        if let Some(s) = seed {
+            self.seed_seq = SimRng::seed_from_u64(s);
+        }
+        let log_start = self.seed_seq.clone();
+        if self.episode_params != self.next_params {
+            self.episode_params = self.next_params.clone();
+            self.pattern = self.episode_params.mission.controller.high.pattern();
+        }
+        // The recorder's and the action log's storage are reused from episode to episode.
+        let (mut recorder, mut actions) = match self.episode.take() {
+            Some(e) => (e.recorder, e.log.actions),
+            None => (None, Vec::new()),
+        };
+        let mut last = String::new();
+        let attempts = match self.episode_params.kind {
+            TaskKind::FigureEight => MAX_RESET_ATTEMPTS,
+            // From standstill nothing can fail before the agent acts.
+            TaskKind::TakeoffFigureEight => 1,
+        };
+        for _ in 0..attempts {
+            let episode_seed: u64 = self.seed_seq.random();
+            match self.start_episode(episode_seed)? {
+                Ok(mut ep) => {
+                    actions.clear();
+                    ep.log = EpisodeLog {
+                        seed_sequence: log_start,
+                        options: self.episode_options.clone(),
+                        actions,
+                    };
+                    if self.recording {
+                        let mut rec = recorder.take().unwrap_or_else(|| {
+                            Box::new(Recorder::new(&self.episode_params.mission))
+                        });
+                        rec.clear();
+                        rec.push(&Record::capture(ep.system.sim(), &self.guidance(&ep)));
+                        ep.recorder = Some(rec);
+                    }
+                    // A take-off that ends in a non-finite state has failed above already.
+                    Self::write_obs(
+                        &mut self.obs[..self.dim],
+                        &self.episode_params,
+                        &self.pattern,
+                        &ep,
+                    );
+                    self.episode = Some(ep);
+                    return Ok(self.observation());
+                }
+                Err(cause) => last = cause,
+            }
+        }
+        let changes = self.episode_params.mission_changes(6);
+        if !changes.is_empty() {
+            last.push_str(&format!(
+                "; the mission (the options' `params`) differs from the paper's in {}",
+                changes.join(", ")
+            ));
+        }
+        Err(TaskError::ResetFailed {
+            attempts,
+            cause: last,
+        })
+    }
+
+    /// Builds the episode of `episode_seed`. The outer error is a parameter error; the inner
+    /// one a failed take-off (FigureEight), to be retried with another seed.
+    fn start_episode(&self, episode_seed: u64) -> Result<Result<Episode, String>, TaskError> {
+        let mut rng = SimRng::seed_from_u64(episode_seed);
+        let wind = self
+            .episode_params
+            .wind
+            .draw(&mut rng, self.episode_params.mission.sim.takeoff_course_rad)?;
+        let sim_seed: u64 = rng.random();
+        let mut mission = self.episode_params.mission.clone();
+        mission.sim.wind = wind.clone();
+        let (mut system, low, handed_over, events) = match self.episode_params.kind {
+            TaskKind::TakeoffFigureEight => (
+                SampledSystem::new(Simulation::new(&mission.sim, sim_seed)?),
+                LowLevelController::new(&mission.controller.low)?,
+                None,
+                MissionEvents::default(),
+            ),
+            TaskKind::FigureEight => {
+                match Self::reference_takeoff(ClosedLoop::new(&mission, sim_seed)?) {
+                    Ok(parts) => parts,
+                    Err(cause) => return Ok(Err(cause)),
+                }
+            }
+        };
+        let phase = self.episode_params.kind.reset_phase();
+        let meas = system.measure();
+        let true_meas = system.sim().true_measurements();
+        let truth = true_meas.position_xyz_m;
+        // The target the reference controller chose at the switch (eq. 26), or the farthest.
+        let target = handed_over.unwrap_or_else(|| self.pattern.farthest(truth));
+        // The reference's take-off climbs straight along the slide's course, so the twist at
+        // the hand-over is the heading's change since the launch, within half a turn.
+        let mut twist = TwistCounter::new(mission.sim.takeoff_course_rad);
+        twist.push(true_meas.yaw_rad);
+        Ok(Ok(Episode {
+            low,
+            meas,
+            refs: None,
+            phase,
+            target,
+            target_distance_m: self.pattern.horizontal_distance_m(target, truth),
+            stalled_s: 0.0,
+            twist,
+            events,
+            recorder: None,
+            steps: 0,
+            episode_return: 0.0,
+            done: false,
+            start_t_s: system.sim().time_s(),
+            system,
+            wind,
+            episode_seed,
+            sim_seed,
+            log: EpisodeLog::default(),
+        }))
+    }
+
+    /// The FigureEight start: the reference controller flies until the safe-altitude switch
+    /// (eq. 26), and the agent takes over where the paper's transition begins, with the
+    /// controller's low-level loops (their memory, if any), its active target and its events;
+    /// the high level is dropped. The error is why the take-off failed.
+    fn reference_takeoff(
+        mut cl: ClosedLoop,
+    ) -> Result<
+        (
+            SampledSystem,
+            LowLevelController,
+            Option<Target>,
+            MissionEvents,
+        ),
+        String,
+    > {
+        loop {
+            if let Err(e) = cl.sample() {
+                return Err(format!("take-off diverged: {e}"));
+            }
+            if cl.sim().contact() == Contact::Crashed {
+                return Err(format!(
+                    "the reference take-off crashed at t = {:.2} s",
+                    cl.sim().time_s()
+                ));
+            }
+            if cl.controller().high().state().phase == Phase::Transition {
+                break;
+            }
+            if cl.sim().time_s() > MAX_TAKEOFF_S {
+                return Err(format!(
+                    "the reference take-off did not reach the safe altitude in {MAX_TAKEOFF_S} s"
+                ));
+            }
+        }
+        let events = *cl.events();
+        let (system, controller) = cl.into_parts();
+        let target = controller.high().state().active_target;
+        Ok((system, controller.low().clone(), target, events))
+    }
+}
