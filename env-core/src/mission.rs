@@ -155,13 +155,21 @@ impl ClosedLoop {
     pub fn new(params: &MissionParams, seed: u64) -> Result<Self, ParamError> {
         params.validate()?;
         let sim = Simulation::new(&params.sim, seed)?;
-        let controller = ReferenceController::new(&params.controller)?;
-        Ok(Self {
+        Ok(Self::with_controller(
+            sim,
+            ReferenceController::new(&params.controller)?,
+        ))
+    }
+
+    /// The mission of `sim` flown by `controller` from their present states (a reset's
+    /// parts built once and copied: [`crate::sim::SimTemplate`]); nothing is validated.
+    pub fn with_controller(sim: Simulation, controller: ReferenceController) -> Self {
+        Self {
             system: SampledSystem::new(sim),
             controller,
             last_output: None,
             events: MissionEvents::default(),
-        })
+        }
     }
 
     /// The simulation (read access).

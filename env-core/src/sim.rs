@@ -31,8 +31,10 @@ use serde::{Deserialize, Serialize};
 
 mod cradle;
 mod params;
+mod template;
 
 pub use params::{MAX_PLAUSIBLE_DISTANCE_M, MAX_PLAUSIBLE_SPEED_M_S, SimParams};
+pub use template::SimTemplate;
 
 /// Where the aircraft is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -117,6 +119,15 @@ impl Simulation {
     /// The system at rest on the launcher, ready for the ground station's launch.
     pub fn new(params: &SimParams, seed: u64) -> Result<Self, ParamError> {
         params.validate()?;
+        let mut sim = Self::at_standstill(params, seed)?;
+        sim.lay_line();
+        Ok(sim)
+    }
+
+    /// [`Simulation::new`] before the line is laid, of validated parameters. The seed's RNG
+    /// draws the wind's state, then the sensors' biases, and nothing else
+    /// ([`SimTemplate::instantiate`] relies on it).
+    fn at_standstill(params: &SimParams, seed: u64) -> Result<Self, ParamError> {
         let mut rng = sim_rng(seed);
         let wind = Wind::new(&params.wind, &mut rng)?;
         let sensors = Sensors::new(&params.sensors, &mut rng)?;
@@ -135,7 +146,7 @@ impl Simulation {
             l.cradle_pitch_rad,
             params.takeoff_course_rad,
         )?;
-        let mut sim = Self {
+        Ok(Self {
             p: params.clone(),
             steps: 0,
             rng,
@@ -153,12 +164,16 @@ impl Simulation {
             last_wind_ned_m_s: Vec3::zeros(),
             tether_attached: true,
             landing: None,
-        };
-        sim.last_wind_ned_m_s = sim.wind.velocity_ned_m_s(0.0, sim.altitude_m());
-        let ends = sim.tether_ends(&sim.last_wind_ned_m_s);
-        sim.tether.lay_straight(&ends);
-        sim.last_tether = sim.tether.loads_now(&ends);
-        Ok(sim)
+        })
+    }
+
+    /// Lays the line straight from the pulley to the aircraft in the wind at t = 0 and
+    /// evaluates its loads: the last part of [`Simulation::new`].
+    fn lay_line(&mut self) {
+        self.last_wind_ned_m_s = self.wind.velocity_ned_m_s(0.0, self.altitude_m());
+        let ends = self.tether_ends(&self.last_wind_ned_m_s);
+        self.tether.lay_straight(&ends);
+        self.last_tether = self.tether.loads_now(&ends);
     }
 
     /// Puts the aircraft in trimmed straight flight along the rails, 30 m downrange at 50 m

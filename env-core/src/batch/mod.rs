@@ -222,12 +222,9 @@ impl BatchEnv {
         };
         let mut slots = Vec::with_capacity(num_envs);
         // The parameters are validated once; the other sub-envs are copies with their own
-        // seed sequence (`TaskEnv::new` with the same parameters cannot fail differently).
+        // seed sequence, sharing the first one's episode start until their own options differ.
         for i in 1..num_envs {
-            let mut env = TaskEnv::new(first.params(), seed.wrapping_add(i as u64))
-                .map_err(|source| BatchError::Env { index: i, source })?;
-            env.set_recording(opts.record_episodes);
-            slots.push(slot(env));
+            slots.push(slot(first.copy_with_seed(seed.wrapping_add(i as u64))));
         }
         let dim = first.obs_dim();
         let action_dim = first.action_dim();

@@ -1,5 +1,7 @@
 //! [`TaskEnv`]: one environment instance: its simulation, its RNGs and the task's state.
 
+use std::sync::Arc;
+
 use rand::SeedableRng;
 use serde_json::Value;
 
@@ -11,12 +13,14 @@ use super::reward::{
     MAX_TENSION_N, RewardAccumulator, RewardTerms,
 };
 use super::{TaskError, TerminationCause};
-use crate::controller::{CONTROL_PERIOD_S, LowLevelController, Pattern, Phase, References, Target};
+use crate::controller::{
+    CONTROL_PERIOD_S, LowLevelController, Pattern, Phase, ReferenceController, References, Target,
+};
 use crate::measurements::OnboardMeasurements;
 use crate::metrics::{Recorder, TwistCounter};
 use crate::mission::{MissionEvents, SampledSystem};
 use crate::rng::SimRng;
-use crate::sim::Contact;
+use crate::sim::{Contact, SimTemplate};
 use crate::telemetry::{Guidance, Record};
 use crate::wind::WindParams;
 
@@ -106,6 +110,9 @@ pub struct TaskEnv {
     /// The reference controller's pattern (`params.mission.controller.high`): the task's
     /// targets, switching rule and the tether-length penalty's reference distance.
     pattern: Pattern,
+    /// What the episodes of `episode_params` start from, built once for them (and shared by
+    /// the copies of a batch).
+    start: Arc<EpisodeStart>,
     seed_seq: SimRng,
     ticks_per_decision: u32,
     max_steps: u64,
@@ -116,13 +123,30 @@ pub struct TaskEnv {
     recording: bool,
 }
 
+/// The parts of a reset that depend only on the parameters, validated and built once: the
+/// simulation at standstill (its wind and seed come with each episode) and the reference
+/// controller before its first sample (its low level alone for the take-off task).
+#[derive(Debug)]
+struct EpisodeStart {
+    sim: SimTemplate,
+    controller: ReferenceController,
+}
+
+impl EpisodeStart {
+    fn new(params: &TaskParams) -> Result<Self, TaskError> {
+        Ok(Self {
+            sim: SimTemplate::new(&params.mission.sim)?,
+            controller: ReferenceController::new(&params.mission.controller)?,
+        })
+    }
+}
+
 impl TaskEnv {
     /// Validates the parameters; no episode yet (call [`TaskEnv::reset`]).
     pub fn new(params: &TaskParams, seed: u64) -> Result<Self, TaskError> {
         let params = params.checked()?;
-        // Built once to check that the controller's parameters are consistent.
-        LowLevelController::new(&params.mission.controller.low)?;
         Ok(Self {
+            start: Arc::new(EpisodeStart::new(&params)?),
             ticks_per_decision: params.ticks_per_decision(),
             max_steps: params.max_episode_steps(),
             dim: obs_dim(ObservationLayout::of(&params)),
@@ -138,6 +162,27 @@ impl TaskEnv {
             episode: None,
             recording: false,
         })
+    }
+
+    /// A copy of this environment, before any reset, with its own seed sequence started from
+    /// `seed`: what `TaskEnv::new(self.params(), seed)` builds, without validating the
+    /// parameters again (the batch's sub-envs).
+    pub fn copy_with_seed(&self, seed: u64) -> Self {
+        let mut env = self.clone();
+        env.seed_seq = SimRng::seed_from_u64(seed);
+        env.episode = None;
+        env.obs = [0.0; MAX_OBS_DIM];
+        env
+    }
+
+    /// Makes `params` the episode's parameters, with their pattern and their episode start.
+    fn set_episode_params(&mut self, params: TaskParams) -> Result<(), TaskError> {
+        if params != self.episode_params {
+            self.start = Arc::new(EpisodeStart::new(&params)?);
+            self.pattern = params.mission.controller.high.pattern();
+            self.episode_params = params;
+        }
+        Ok(())
     }
 
     /// The constructor's parameters, validated (with `mission.sim.plant` and `.sensors` set

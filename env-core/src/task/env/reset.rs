@@ -8,7 +8,7 @@ use crate::controller::{LowLevelController, Phase, Target};
 use crate::metrics::{Recorder, TwistCounter};
 use crate::mission::{ClosedLoop, MissionEvents, SampledSystem};
 use crate::rng::SimRng;
-use crate::sim::{Contact, Simulation};
+use crate::sim::Contact;
 use crate::task::TaskError;
 use crate::task::params::TaskKind;
 use crate::telemetry::Record;
@@ -28,10 +28,7 @@ impl TaskEnv {
             self.seed_seq = SimRng::seed_from_u64(s);
         }
         let log_start = self.seed_seq.clone();
-        if self.episode_params != self.next_params {
-            self.episode_params = self.next_params.clone();
-            self.pattern = self.episode_params.mission.controller.high.pattern();
-        }
+        self.set_episode_params(self.next_params.clone())?;
         // The recorder's and the action log's storage are reused from episode to episode.
         let (mut recorder, mut actions) = match self.episode.take() {
             Some(e) => (e.recorder, e.log.actions),
@@ -96,17 +93,18 @@ impl TaskEnv {
             .wind
             .draw(&mut rng, self.episode_params.mission.sim.takeoff_course_rad)?;
         let sim_seed: u64 = rng.random();
-        let mut mission = self.episode_params.mission.clone();
-        mission.sim.wind = wind.clone();
+        let sim = self.start.sim.instantiate(&wind, sim_seed)?;
+        let controller = &self.start.controller;
         let (mut system, low, handed_over, events) = match self.episode_params.kind {
             TaskKind::TakeoffFigureEight => (
-                SampledSystem::new(Simulation::new(&mission.sim, sim_seed)?),
-                LowLevelController::new(&mission.controller.low)?,
+                SampledSystem::new(sim),
+                controller.low().clone(),
                 None,
                 MissionEvents::default(),
             ),
             TaskKind::FigureEight => {
-                match Self::reference_takeoff(ClosedLoop::new(&mission, sim_seed)?) {
+                match Self::reference_takeoff(ClosedLoop::with_controller(sim, controller.clone()))
+                {
                     Ok(parts) => parts,
                     Err(cause) => return Ok(Err(cause)),
                 }
@@ -120,7 +118,7 @@ impl TaskEnv {
         let target = handed_over.unwrap_or_else(|| self.pattern.farthest(truth));
         // The reference's take-off climbs straight along the slide's course, so the twist at
         // the hand-over is the heading's change since the launch, within half a turn.
-        let mut twist = TwistCounter::new(mission.sim.takeoff_course_rad);
+        let mut twist = TwistCounter::new(self.episode_params.mission.sim.takeoff_course_rad);
         twist.push(true_meas.yaw_rad);
         Ok(Ok(Episode {
             low,

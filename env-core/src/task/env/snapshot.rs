@@ -19,7 +19,6 @@ use serde_json::Value;
 
 use super::{Episode, TaskEnv, TaskError};
 use crate::MODEL_VERSION;
-use crate::controller::Pattern;
 use crate::error::ParamError;
 use crate::rng::SimRng;
 use crate::task::MAX_OBS_DIM;
@@ -80,7 +79,6 @@ struct Live {
     episode: Episode,
     obs: [f32; MAX_OBS_DIM],
     params: TaskParams,
-    pattern: Pattern,
 }
 
 fn empty_object() -> Value {
@@ -137,7 +135,6 @@ impl TaskEnv {
                     episode: e.clone(),
                     obs: self.obs,
                     params: self.episode_params.clone(),
-                    pattern: self.pattern.clone(),
                 })
             }),
         }
@@ -198,8 +195,7 @@ impl TaskEnv {
                 }
                 env.episode = Some(episode);
                 env.obs = live.obs;
-                env.episode_params = live.params.clone();
-                env.pattern = live.pattern.clone();
+                env.set_episode_params(live.params.clone())?;
             }
             (None, Some(log)) => env.replay(log)?,
             (None, None) => {
