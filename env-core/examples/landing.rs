@@ -60,6 +60,48 @@ fn summary(seeds: u64, presets: &[String]) -> Result<(), Box<dyn std::error::Err
             if let Some(w) = pass {
                 passes.push((w[1].position_xyz_m[1], w[1].position_xyz_m[2] - z_td));
             }
+            if std::env::var("TETHERFLY_CYCLE_STATIONS").is_ok() {
+                // Lateral offset and rate at stations along the final, and the roll tracking.
+                let mut line = format!("  seed {seed}:");
+                for station in [60.0, 40.0, 20.0, 10.0, 5.0] {
+                    let at = c.log.records.windows(2).find(|w| {
+                        w[0].t_s > order
+                            && w[0].phase >= 5
+                            && w[0].position_xyz_m[0] > x_td + station
+                            && w[1].position_xyz_m[0] <= x_td + station
+                    });
+                    if let Some(w) = at {
+                        let r = &w[1];
+                        line += &format!(
+                            " x{station}: y {:+.2} vy {:+.2} dz {:+.2} vz {:+.2} va {:.1}",
+                            r.position_xyz_m[1],
+                            r.velocity_xyz_m_s[1],
+                            r.position_xyz_m[2] - r.altitude_ref_m,
+                            r.velocity_xyz_m_s[2],
+                            r.airspeed_m_s
+                        );
+                    }
+                }
+                let fin: Vec<_> = c
+                    .log
+                    .records
+                    .iter()
+                    .filter(|x| x.t_s > order && x.phase == 6)
+                    .collect();
+                if !fin.is_empty() {
+                    let n = fin.len() as f64;
+                    let e = fin.iter().map(|x| x.roll_ref_rad - x.roll_rad).sum::<f64>() / n;
+                    let a = fin.iter().map(|x| x.aileron_rad).sum::<f64>() / n;
+                    let b = fin.iter().map(|x| x.beta_rad).sum::<f64>() / n;
+                    line += &format!(
+                        " | final roll err {:+.2} deg aileron {:+.2} deg beta {:+.2} deg",
+                        e.to_degrees(),
+                        a.to_degrees(),
+                        b.to_degrees()
+                    );
+                }
+                println!("{line}");
+            }
         }
         let fmt: Vec<String> = passes
             .iter()

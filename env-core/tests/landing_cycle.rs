@@ -51,3 +51,39 @@ fn a_latch_slower_than_the_catch_does_not_close_fast_and_the_landing_is_not_a_su
         assert!(latch.speed_relative_to_slide_m_s <= 0.5, "{latch:?}");
     }
 }
+
+/// Lateral offset from the rails' axis (m) where the aircraft passes the cradle's waiting
+/// point after the order, if it does.
+fn offset_at_the_cradle(p: &CycleParams, seed: u64) -> Option<f64> {
+    let c = run_cycle(p, seed).unwrap();
+    let order = c.landing.events.order_s?;
+    let x_td = p.landing_params().touchdown_xyz_m[0];
+    c.log
+        .records
+        .windows(2)
+        .find(|w| {
+            w[0].t_s > order
+                && w[0].position_xyz_m[0] > x_td
+                && w[1].position_xyz_m[0] <= x_td
+                && w[1].position_xyz_m[1].abs() < 5.0
+        })
+        .map(|w| w[1].position_xyz_m[1])
+}
+
+#[test]
+fn front_wind_approaches_reach_the_cradle_on_the_rails_axis() {
+    // The course law's capture left an undamped lateral weave whose second lobe put the
+    // aircraft 0.4-1.2 m beside the cradle in every one of these seeds (docs/controller.md,
+    // "Lateral loop"); the lateral state feedback brings most within the deck's half width.
+    let p = CycleParams::preset("front").unwrap();
+    let half_width = p.mission.sim.deck.half_width_m;
+    let offsets: Vec<f64> = (1..=6)
+        .filter_map(|s| offset_at_the_cradle(&p, s))
+        .collect();
+    assert!(offsets.len() >= 5, "{offsets:?}");
+    let on_deck = offsets.iter().filter(|y| y.abs() < half_width).count();
+    assert!(on_deck >= 4, "{offsets:?}");
+    let mut abs: Vec<f64> = offsets.iter().map(|y| y.abs()).collect();
+    abs.sort_by(f64::total_cmp);
+    assert!(abs[abs.len() / 2] < 0.1, "{offsets:?}");
+}

@@ -35,6 +35,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::LowLevelParams;
 use super::References;
 use super::high_level::Phase;
 use crate::error::{ParamError, check_positive, check_range};
@@ -123,6 +124,30 @@ pub struct LandingParams {
     /// Pitch held after the contact (rad): the cradle's. [DERIVED: launcher.cradle_pitch_rad]
     /// (default: 0.1)
     pub rollout_pitch_rad: f64,
+    /// Natural frequency omega_y of the lateral loop on the axis (rad/s): the pair of poles
+    /// the lateral state feedback places beside the roll loop's own (see [`LateralGains`]).
+    /// [EST: settles a 2 m capture error in about 4 / (zeta omega) = 5 s, the final's length
+    /// at 11 m/s, while staying below the roll loop's 2.7 1/s] (default: 1.0)
+    pub lateral_frequency_rad_s: f64,
+    /// Damping ratio zeta_y of the lateral loop's pole pair. [EST: 0.8, little overshoot on
+    /// a 0.3 m wide deck] (default: 0.8)
+    pub lateral_damping: f64,
+    /// Pole -c of the lateral loop's integral on the offset (1/s); 0 leaves it out. [EST,
+    /// measured (30 seeds, side wind): without it the aircraft passes the cradle 0.11 m off the
+    /// axis (median), 14 of 30 within the latch's 0.1 m; with 0.8, 0.06 m and 26 of 30; 0.5 sat
+    /// between and left a slow 0.11 m tail in calm air] (default: 0.8)
+    pub lateral_integral_pole_1_s: f64,
+    /// Largest roll the lateral integral may ask (rad). [EST: 5 degrees, about what a steady
+    /// disturbance needs (docs/controller.md)] (default: 0.09)
+    pub lateral_integral_limit_rad: f64,
+    /// Lateral distance from the axis within which the lateral state feedback takes over from
+    /// the course law (m); beyond it, and with a course more than `capture_course_rad` off the
+    /// approach, the course law (eq. 28 on the carrot) flies the turn onto the axis. [EST: the
+    /// state feedback's roll at 4 m is about the final's roll bound] (default: 4)
+    pub capture_lateral_m: f64,
+    /// Largest course error to the approach course at the capture (rad). [EST: 20 degrees]
+    /// (default: 0.35)
+    pub capture_course_rad: f64,
     /// Course gain K_phi of eq. 21 (1/s). [PAPER Table II] (default: 1)
     pub k_phi_1_s: f64,
     /// Minimum turn radius R_min of eq. 25 (m). [PAPER Table II] (default: 20)
@@ -156,6 +181,12 @@ impl Default for LandingParams {
             flare_roll_limit_rad: 0.1,
             contact_height_m: 0.03,
             rollout_pitch_rad: 0.1,
+            lateral_frequency_rad_s: 1.0,
+            lateral_damping: 0.8,
+            lateral_integral_pole_1_s: 0.8,
+            lateral_integral_limit_rad: 0.09,
+            capture_lateral_m: 4.0,
+            capture_course_rad: 0.35,
             k_phi_1_s: 1.0,
             min_turn_radius_m: 20.0,
         }
@@ -322,6 +353,41 @@ impl LandingParams {
             0.4,
             "rad",
         )?;
+        check_positive(
+            &f("lateral_frequency_rad_s"),
+            self.lateral_frequency_rad_s,
+            10.0,
+            "rad/s",
+        )?;
+        check_range(&f("lateral_damping"), self.lateral_damping, 0.1, 3.0, "-")?;
+        check_range(
+            &f("lateral_integral_pole_1_s"),
+            self.lateral_integral_pole_1_s,
+            0.0,
+            10.0,
+            "1/s",
+        )?;
+        check_range(
+            &f("lateral_integral_limit_rad"),
+            self.lateral_integral_limit_rad,
+            0.0,
+            0.5,
+            "rad",
+        )?;
+        check_range(
+            &f("capture_lateral_m"),
+            self.capture_lateral_m,
+            0.0,
+            self.go_around_lateral_m,
+            "m (within go_around_lateral_m)",
+        )?;
+        check_range(
+            &f("capture_course_rad"),
+            self.capture_course_rad,
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+            "rad",
+        )?;
         check_positive(&f("k_phi_1_s"), self.k_phi_1_s, 100.0, "1/s")?;
         check_positive(&f("min_turn_radius_m"), self.min_turn_radius_m, 1.0e3, "m")
     }
@@ -342,10 +408,97 @@ pub struct LandingOutput {
     pub across_m: f64,
 }
 
+/// The lateral state feedback on the rails' axis. State: the integral z of the offset, the
+/// offset e to the right of the approach course (m), its rate e' (m/s), the roll phi and its
+/// rate phi'. With the paper's roll loop (eqs. 11-13) closed, written with r1 = -(l1 + l2),
+/// r0 = l1 l2 of its eigenvalues:
+///
+/// ```text
+/// e'' = g phi                                  (coordinated bank, small angles)
+/// phi'' = -r1 phi' - r0 phi + r0 phi_ref        (the roll loop, eqs. 11-13, no zero)
+/// phi_ref = -(k_i z + k_e e + k_v e' + k_phi phi + k_p phi')
+/// ```
+///
+/// The closed loop's characteristic polynomial
+///
+/// ```text
+/// s^5 + (r1 + r0 k_p) s^4 + r0 (1 + k_phi) s^3 + r0 g k_v s^2 + r0 g k_e s + r0 g k_i
+/// ```
+///
+/// is matched with (s^2 + r1 s + r0)(s^2 + b1 s + b0)(s + c), b1 = 2 zeta w, b0 = w^2: the roll
+/// loop keeps its poles, the lateral pair is placed at (w, zeta) and the integral's pole at -c
+/// (pole placement, as eq. 13 at the low level). Without the roll terms (k_phi = k_p = 0) and
+/// the integral the law is the course law's PD on the offset, whose pair cannot be damped past the
+/// roll loop's lag (docs/controller.md, "Lateral loop").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LateralGains {
+    /// k_i (rad/(m s)).
+    pub integral_rad_m_s: f64,
+    /// k_e (rad/m).
+    pub offset_rad_m: f64,
+    /// k_v (rad s/m).
+    pub offset_rate_rad_s_m: f64,
+    /// k_phi (-).
+    pub roll: f64,
+    /// k_p (s).
+    pub roll_rate_s: f64,
+}
+
+impl LateralGains {
+    /// The gains that place the lateral pair at `frequency_rad_s`, `damping` and the
+    /// integral's pole at `-integral_pole_1_s`, with the roll loop's closed-loop eigenvalues
+    /// `roll_eigenvalues_1_s` (real, negative).
+    pub fn place(
+        frequency_rad_s: f64,
+        damping: f64,
+        integral_pole_1_s: f64,
+        roll_eigenvalues_1_s: [f64; 2],
+    ) -> Self {
+        let [l1, l2] = roll_eigenvalues_1_s;
+        let (r1, r0) = (-(l1 + l2), l1 * l2);
+        let (b1, b0) = (
+            2.0 * damping * frequency_rad_s,
+            frequency_rad_s * frequency_rad_s,
+        );
+        let c = integral_pole_1_s;
+        // (s^2 + r1 s + r0)(s^2 + b1 s + b0) = s^4 + a3 s^3 + a2 s^2 + a1 s + a0.
+        let (a3, a2, a1, a0) = (r1 + b1, r0 + r1 * b1 + b0, r1 * b0 + r0 * b1, r0 * b0);
+        Self {
+            integral_rad_m_s: c * a0 / (r0 * G_M_S2),
+            offset_rad_m: (a0 + c * a1) / (r0 * G_M_S2),
+            offset_rate_rad_s_m: (a1 + c * a2) / (r0 * G_M_S2),
+            roll: (a2 + c * a3) / r0 - 1.0,
+            roll_rate_s: (a3 + c - r1) / r0,
+        }
+    }
+
+    /// The roll reference (rad) for the offset's integral `z_m_s`, the offset `e_m` to the
+    /// right of the approach course, its rate, the roll and its rate.
+    pub fn roll_ref_rad(
+        &self,
+        z_m_s: f64,
+        e_m: f64,
+        e_rate_m_s: f64,
+        roll_rad: f64,
+        rate_rad_s: f64,
+    ) -> f64 {
+        -(self.integral_rad_m_s * z_m_s
+            + self.offset_rad_m * e_m
+            + self.offset_rate_rad_s_m * e_rate_m_s
+            + self.roll * roll_rad
+            + self.roll_rate_s * rate_rad_s)
+    }
+}
+
 /// The landing high level.
 #[derive(Debug, Clone)]
 pub struct LandingGuidance {
     p: LandingParams,
+    lateral: LateralGains,
+    /// The lateral state feedback holds the aircraft on the axis (after the capture).
+    captured: bool,
+    /// The lateral integral z of the offset (m s).
+    lateral_integral_m_s: f64,
     phase: Phase,
     /// The side of the axis the outbound leg flies on: +1 right, -1 left.
     side: f64,
@@ -354,10 +507,20 @@ pub struct LandingGuidance {
 }
 
 impl LandingGuidance {
-    pub fn new(params: &LandingParams) -> Result<Self, ParamError> {
+    /// The guidance on the low level `low` (its roll loop is the lateral feedback's plant).
+    pub fn new(params: &LandingParams, low: &LowLevelParams) -> Result<Self, ParamError> {
         params.validate()?;
+        low.validate()?;
         Ok(Self {
             p: *params,
+            lateral: LateralGains::place(
+                params.lateral_frequency_rad_s,
+                params.lateral_damping,
+                params.lateral_integral_pole_1_s,
+                low.roll_eigenvalues_1_s,
+            ),
+            captured: false,
+            lateral_integral_m_s: 0.0,
             phase: Phase::LandingOutbound,
             side: 1.0,
             path_integral_rad: 0.0,
@@ -378,6 +541,8 @@ impl LandingGuidance {
         self.side = if y >= 0.0 { 1.0 } else { -1.0 };
         self.phase = Phase::LandingOutbound;
         self.path_integral_rad = 0.0;
+        self.captured = false;
+        self.lateral_integral_m_s = 0.0;
     }
 
     /// (x, y): along the axis from the touchdown point and across it (m).
@@ -438,6 +603,8 @@ impl LandingGuidance {
                 let above_path = pz - (z_td + x.max(0.0) * p.glide_slope_rad.tan());
                 if y.abs() > p.go_around_lateral_m || above_path > p.go_around_height_m {
                     self.side = if y >= 0.0 { 1.0 } else { -1.0 };
+                    self.captured = false;
+                    self.lateral_integral_m_s = 0.0;
                     Phase::LandingOutbound
                 } else {
                     Phase::LandingFinal
@@ -470,7 +637,31 @@ impl LandingGuidance {
             _ => f64::INFINITY,
         }
         .min(speed * speed / (G_M_S2 * p.min_turn_radius_m)); // eq. 25
-        let roll_rad = (p.k_phi_1_s * speed / G_M_S2 * error).clamp(-bound, bound); // eq. 21
+        // On the axis: the lateral state feedback (see `LateralGains`), after the capture.
+        let [vx, vy, _] = meas.velocity_xyz_m_s;
+        let (sn, cs) = p.rails_course_rad.sin_cos();
+        // The offset to the right of the approach course (-a) is -y, its rate -(v . n).
+        let (e, e_rate) = (-y, -(-vx * sn + vy * cs));
+        let approach_course = wrap_pi(p.rails_course_rad + std::f64::consts::PI);
+        let on_axis = !matches!(self.phase, Phase::LandingOutbound)
+            && y.abs() < p.capture_lateral_m
+            && wrap_pi(meas.course_rad() - approach_course).abs() < p.capture_course_rad;
+        self.captured |= on_axis;
+        let roll_rad = if self.captured && self.phase != Phase::LandingOutbound {
+            let [rate, _, _] = meas.euler_rates_rad_s;
+            let k = self.lateral.integral_rad_m_s;
+            if k > 0.0 {
+                // Bounded so that the integral alone asks at most its limit (anti-windup).
+                let z_max = p.lateral_integral_limit_rad / k;
+                self.lateral_integral_m_s =
+                    (self.lateral_integral_m_s + super::CONTROL_PERIOD_S * e).clamp(-z_max, z_max);
+            }
+            let z = self.lateral_integral_m_s;
+            self.lateral.roll_ref_rad(z, e, e_rate, meas.roll_rad, rate)
+        } else {
+            p.k_phi_1_s * speed / G_M_S2 * error // eq. 21
+        }
+        .clamp(-bound, bound);
         // Altitude: the glide path (eq. 30 extended, see the module docs).
         let tan_gs = p.glide_slope_rad.tan();
         let on_slope = z_td + x.max(0.0) * tan_gs;
@@ -529,3 +720,6 @@ impl LandingGuidance {
         }
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -195,7 +195,7 @@ impl Cycle {
         Ok(Self {
             system,
             paper: ReferenceController::new(c)?,
-            guidance: LandingGuidance::new(&p.landing_params())?,
+            guidance: LandingGuidance::new(&p.landing_params(), &c.low)?,
             low: LowLevelController::new(&c.low)?,
             order_after_s: p.landing_order_after_s,
             touchdown_box: p.touchdown_box,

@@ -1,0 +1,101 @@
+use super::*;
+use crate::frames::G_M_S2;
+use nalgebra::{Complex, DMatrix};
+
+/// The closed loop of `LateralGains`' model (z, e, e', phi, phi') with the paper's roll loop.
+fn closed_loop(k: &LateralGains, roll_eigenvalues_1_s: [f64; 2]) -> DMatrix<f64> {
+    let [l1, l2] = roll_eigenvalues_1_s;
+    let (r1, r0) = (-(l1 + l2), l1 * l2);
+    let gains = [
+        k.integral_rad_m_s,
+        k.offset_rad_m,
+        k.offset_rate_rad_s_m,
+        k.roll,
+        k.roll_rate_s,
+    ];
+    let mut a = DMatrix::zeros(5, 5);
+    a[(0, 1)] = 1.0; // z' = e
+    a[(1, 2)] = 1.0; // e' = e'
+    a[(2, 3)] = G_M_S2; // e'' = g phi
+    a[(3, 4)] = 1.0;
+    // phi'' = -r1 phi' - r0 phi + r0 phi_ref, phi_ref = -(gains . x)
+    a[(4, 3)] -= r0;
+    a[(4, 4)] -= r1;
+    for (j, kj) in gains.iter().enumerate() {
+        a[(4, j)] -= r0 * kj;
+    }
+    a
+}
+
+fn sorted_eigenvalues(a: &DMatrix<f64>) -> Vec<Complex<f64>> {
+    let mut ev: Vec<_> = a.complex_eigenvalues().iter().copied().collect();
+    ev.sort_by(|x, y| (x.re, x.im).partial_cmp(&(y.re, y.im)).unwrap());
+    ev
+}
+
+#[test]
+fn lateral_gains_place_the_pair_the_integral_and_keep_the_roll_poles() {
+    let roll = [-2.7, -3.1];
+    for (w, zeta, c) in [(1.0, 0.8, 0.8), (0.6, 1.0, 0.0), (1.4, 0.5, 0.3)] {
+        let k = LateralGains::place(w, zeta, c, roll);
+        let got = sorted_eigenvalues(&closed_loop(&k, roll));
+        let wd = w * (1.0 - zeta * zeta).max(0.0).sqrt();
+        let s = -zeta * w;
+        let want = [
+            Complex::new(-3.1, 0.0),
+            Complex::new(-2.7, 0.0),
+            Complex::new(s, -wd),
+            Complex::new(s, wd),
+            Complex::new(-c, 0.0),
+        ];
+        for e in &want {
+            let nearest = got
+                .iter()
+                .map(|g| (g - e).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                nearest < 1e-3,
+                "w {w} zeta {zeta} c {c}: {got:?} vs {want:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn without_the_roll_terms_the_offset_pd_cannot_damp_the_pair() {
+    // The course law toward a carrot L ahead is the PD phi_ref = -(K V / (g L)) e - (K / g) e'
+    // (eq. 21 with K_phi = 1): at the 0.8 s look-ahead (K V / L = 1.25) the pair is undamped.
+    let roll = [-2.7, -3.1];
+    let pd = LateralGains {
+        integral_rad_m_s: 0.0,
+        offset_rad_m: 1.25 / G_M_S2,
+        offset_rate_rad_s_m: 1.0 / G_M_S2,
+        roll: 0.0,
+        roll_rate_s: 0.0,
+    };
+    let ev = sorted_eigenvalues(&closed_loop(&pd, roll));
+    let pair = ev.iter().filter(|e| e.im.abs() > 1e-6).collect::<Vec<_>>();
+    assert_eq!(pair.len(), 2, "{ev:?}");
+    let damping = -pair[0].re / pair[0].norm();
+    assert!(damping.abs() < 0.05, "damping {damping}: {ev:?}");
+    // The placed law on the same loop: damping 0.8.
+    let k = LateralGains::place(1.0, 0.8, 0.0, roll);
+    let ev = sorted_eigenvalues(&closed_loop(&k, roll));
+    let pair = ev.iter().find(|e| e.im > 1e-6).unwrap();
+    assert!((-pair.re / pair.norm() - 0.8).abs() < 1e-6, "{ev:?}");
+}
+
+#[test]
+fn lateral_params_are_validated_by_name() {
+    let bad = LandingParams {
+        capture_lateral_m: 7.0,
+        ..LandingParams::default()
+    };
+    let e = bad.validate().unwrap_err();
+    assert_eq!(e.field, "landing.capture_lateral_m");
+    let bad = LandingParams {
+        lateral_damping: f64::NAN,
+        ..LandingParams::default()
+    };
+    assert_eq!(bad.validate().unwrap_err().field, "landing.lateral_damping");
+}
