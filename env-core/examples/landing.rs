@@ -44,7 +44,20 @@ fn summary(seeds: u64, presets: &[String]) -> Result<(), Box<dyn std::error::Err
         for seed in 1..=seeds {
             let c = run_cycle(&p, seed)?;
             let r = &c.landing;
+            // Where a strike hit: past the deck's end (low on arrival) or its side.
+            let strike = r.events.side_strike_s.and_then(|t| {
+                let at = c.log.records.iter().find(|x| x.t_s >= t)?;
+                let half_width = p.mission.sim.deck.half_width_m;
+                Some(if at.position_xyz_m[1].abs() >= half_width - 0.02 {
+                    "side"
+                } else {
+                    "end"
+                })
+            });
             let key = match (&r.outcome, &r.cause) {
+                (Some(o), Some(cause)) if cause == "side_strike" => {
+                    format!("{}:{cause}({})", o.name(), strike.unwrap_or("?"))
+                }
                 (Some(o), Some(cause)) => format!("{}:{cause}", o.name()),
                 (Some(o), None) => o.name().to_string(),
                 (None, _) => "undecided".to_string(),

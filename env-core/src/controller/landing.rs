@@ -140,6 +140,16 @@ pub struct LandingParams {
     /// Largest roll the lateral integral may ask (rad). [EST: 5 degrees, about what a steady
     /// disturbance needs (docs/controller.md)] (default: 0.09)
     pub lateral_integral_limit_rad: f64,
+    /// Real pole -a the final's vertical state feedback ([`VerticalGains`]) places for the
+    /// height above the glide path (1/s); 0 keeps the approach's law in the final. [EST,
+    /// measured (20 seeds a wind): the height where the aircraft passes the cradle, p10/p50/p90,
+    /// front 0.22/0.56/0.97 m with the approach's law, 0.03/0.15/0.38 m with 2.5; side
+    /// -0.34/-0.01/0.44 and -0.25/-0.07/0.19 m] (default: 2.5)
+    pub vertical_height_pole_1_s: f64,
+    /// Pole -c of the vertical feedback's integral on the height error (1/s). [EST, measured:
+    /// 0.3 left the front wind's passing height at 0.28 m median, 1.0 at 0.15 m]
+    /// (default: 1.0)
+    pub vertical_integral_pole_1_s: f64,
     /// Lateral distance from the axis within which the lateral state feedback takes over from
     /// the course law (m); beyond it, and with a course more than `capture_course_rad` off the
     /// approach, the course law (eq. 28 on the carrot) flies the turn onto the axis. [EST: the
@@ -184,6 +194,8 @@ impl Default for LandingParams {
             lateral_frequency_rad_s: 1.0,
             lateral_damping: 0.8,
             lateral_integral_pole_1_s: 0.8,
+            vertical_height_pole_1_s: 2.5,
+            vertical_integral_pole_1_s: 1.0,
             lateral_integral_limit_rad: 0.09,
             capture_lateral_m: 4.0,
             capture_course_rad: 0.35,
@@ -375,6 +387,20 @@ impl LandingParams {
             "rad",
         )?;
         check_range(
+            &f("vertical_height_pole_1_s"),
+            self.vertical_height_pole_1_s,
+            0.0,
+            20.0,
+            "1/s",
+        )?;
+        check_range(
+            &f("vertical_integral_pole_1_s"),
+            self.vertical_integral_pole_1_s,
+            0.0,
+            10.0,
+            "1/s",
+        )?;
+        check_range(
             &f("capture_lateral_m"),
             self.capture_lateral_m,
             0.0,
@@ -490,6 +516,53 @@ impl LateralGains {
     }
 }
 
+/// The final's vertical state feedback on the glide path. State: the integral z of the height
+/// h above the path (m s), h, the pitch deviation theta - theta0 from the path's trim pitch
+/// theta0 = alpha_app - gamma_gs, and the pitch rate. Model: h' = V (theta - theta0), the
+/// paper's pitch loop (eqs. 11-14) closed as for the roll, r1 = -(l1 + l2), r0 = l1 l2:
+///
+/// ```text
+/// theta_ref = theta0 - (k_z z + k_h h + k_theta (theta - theta0) + k_q q)
+/// ```
+///
+/// placed at (s^2 + r1 s + r0)(s + a)(s + c): the pitch loop keeps its poles, the height gets a
+/// real pole at -a and the integral one at -c. The integral also carries what the model leaves
+/// out: the paper's pitch loop has no integrator, so it holds the pitch off its reference by
+/// the elevator's trim over K_e (measured: 6-11 degrees at 10-12 m/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VerticalGains {
+    /// k_z (rad/(m s)).
+    pub integral_rad_m_s: f64,
+    /// k_h (rad/m).
+    pub height_rad_m: f64,
+    /// k_theta (-).
+    pub pitch: f64,
+    /// k_q (s).
+    pub pitch_rate_s: f64,
+}
+
+impl VerticalGains {
+    /// The gains at airspeed `speed_m_s` for the poles -`height_pole_1_s`,
+    /// -`integral_pole_1_s` with the pitch loop's eigenvalues `pitch_eigenvalues_1_s`.
+    pub fn place(
+        height_pole_1_s: f64,
+        integral_pole_1_s: f64,
+        pitch_eigenvalues_1_s: [f64; 2],
+        speed_m_s: f64,
+    ) -> Self {
+        let [l1, l2] = pitch_eigenvalues_1_s;
+        let (r1, r0) = (-(l1 + l2), l1 * l2);
+        let (a, c) = (height_pole_1_s, integral_pole_1_s);
+        let (b1, b0) = (a + c, a * c);
+        Self {
+            integral_rad_m_s: b0 / speed_m_s,
+            height_rad_m: (r1 * b0 + r0 * b1) / (r0 * speed_m_s),
+            pitch: (r1 * b1 + b0) / r0,
+            pitch_rate_s: b1 / r0,
+        }
+    }
+}
+
 /// The landing high level.
 #[derive(Debug, Clone)]
 pub struct LandingGuidance {
@@ -499,6 +572,11 @@ pub struct LandingGuidance {
     captured: bool,
     /// The lateral integral z of the offset (m s).
     lateral_integral_m_s: f64,
+    /// The pitch loop's closed-loop eigenvalues (see `VerticalGains`).
+    pitch_eigenvalues_1_s: [f64; 2],
+    /// The vertical feedback's integral of the height error (m s); `None` before the final.
+    vertical_integral_m_s: Option<f64>,
+    last_pitch_ref_rad: f64,
     phase: Phase,
     /// The side of the axis the outbound leg flies on: +1 right, -1 left.
     side: f64,
@@ -521,6 +599,9 @@ impl LandingGuidance {
             ),
             captured: false,
             lateral_integral_m_s: 0.0,
+            pitch_eigenvalues_1_s: low.pitch_eigenvalues_1_s,
+            vertical_integral_m_s: None,
+            last_pitch_ref_rad: 0.0,
             phase: Phase::LandingOutbound,
             side: 1.0,
             path_integral_rad: 0.0,
@@ -543,6 +624,7 @@ impl LandingGuidance {
         self.path_integral_rad = 0.0;
         self.captured = false;
         self.lateral_integral_m_s = 0.0;
+        self.vertical_integral_m_s = None;
     }
 
     /// (x, y): along the axis from the touchdown point and across it (m).
@@ -694,8 +776,33 @@ impl LandingGuidance {
                 Some((climb / speed).clamp(-gamma_max, gamma_max))
             }
         };
+        let vertical = p.vertical_height_pole_1_s > 0.0 && self.phase == Phase::LandingFinal;
         let pitch_rad = match path_rad {
             None => p.rollout_pitch_rad,
+            Some(_) if vertical => {
+                let k = VerticalGains::place(
+                    p.vertical_height_pole_1_s,
+                    p.vertical_integral_pole_1_s,
+                    self.pitch_eigenvalues_1_s,
+                    meas.airspeed_m_s.max(5.0),
+                );
+                let theta0 = p.approach_alpha_rad - p.glide_slope_rad;
+                let dh = pz - on_slope;
+                let rest = k.height_rad_m * dh
+                    + k.pitch * (meas.pitch_rad - theta0)
+                    + k.pitch_rate_s * meas.euler_rates_rad_s[1];
+                let k_z = k.integral_rad_m_s;
+                // Bumpless entry: the integral starts where the approach's pitch reference was.
+                let z = self.vertical_integral_m_s.unwrap_or_else(|| {
+                    if k_z > 0.0 {
+                        -(self.last_pitch_ref_rad - theta0 + rest) / k_z
+                    } else {
+                        0.0
+                    }
+                });
+                self.vertical_integral_m_s = Some(z + super::CONTROL_PERIOD_S * dh);
+                theta0 - (k_z * z + rest)
+            }
             Some(path) => {
                 // The flight-path integral (see the field's docs), sampled at 50 Hz.
                 let measured = (meas.velocity_xyz_m_s[2] / speed).clamp(-1.0, 1.0).asin();
@@ -706,6 +813,7 @@ impl LandingGuidance {
                 p.approach_alpha_rad + path + self.path_integral_rad
             }
         };
+        self.last_pitch_ref_rad = pitch_rad;
         LandingOutput {
             refs: References {
                 roll_rad,

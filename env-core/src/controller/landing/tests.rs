@@ -99,3 +99,31 @@ fn lateral_params_are_validated_by_name() {
     };
     assert_eq!(bad.validate().unwrap_err().field, "landing.lateral_damping");
 }
+
+#[test]
+fn vertical_gains_place_the_height_and_integral_poles_and_keep_the_pitch_poles() {
+    let pitch = [-2.7, -3.1];
+    let (r1, r0) = (5.8, 2.7 * 3.1);
+    for (a, c, v) in [(2.5, 1.0, 11.0), (1.0, 0.0, 9.0)] {
+        let k = VerticalGains::place(a, c, pitch, v);
+        // (z, h, dtheta, q): z' = h, h' = V dtheta, q' = -r0 dtheta - r1 q + r0 u.
+        let mut m = DMatrix::zeros(4, 4);
+        m[(0, 1)] = 1.0;
+        m[(1, 2)] = v;
+        m[(2, 3)] = 1.0;
+        m[(3, 2)] = -r0;
+        m[(3, 3)] = -r1;
+        let gains = [k.integral_rad_m_s, k.height_rad_m, k.pitch, k.pitch_rate_s];
+        for (j, kj) in gains.iter().enumerate() {
+            m[(3, j)] -= r0 * kj;
+        }
+        let got = sorted_eigenvalues(&m);
+        for want in [-3.1, -2.7, -a, -c] {
+            let nearest = got
+                .iter()
+                .map(|g| (g - Complex::new(want, 0.0)).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(nearest < 1e-3, "a {a} c {c}: {got:?}");
+        }
+    }
+}
