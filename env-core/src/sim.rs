@@ -358,6 +358,15 @@ impl Simulation {
             };
             (Vec3::zeros(), rubbing)
         };
+        if self.landing.is_some() && flying {
+            // The landing link: the aircraft's distance from the pulley and its rate.
+            let rel_v = self.plant.velocity_ned_m_s()
+                - self.launcher.rail_dir_ned() * self.gs.slide_speed_m_s();
+            let rate = rel_v.dot(&tether.direction_ned);
+            self.gs.set_landing_link(Some((tether.distance_m, rate)));
+        } else {
+            self.gs.set_landing_link(None);
+        }
         let accel = self
             .gs
             .step(t, dt, tether.tension_n, load)

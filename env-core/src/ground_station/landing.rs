@@ -29,7 +29,9 @@
 //! ```
 //!
 //! which drives the free line to the length it has with the aircraft on the cradle, i.e. the
-//! cradle under the aircraft, moving with it. The reference is bounded so that the slide can
+//! cradle under the aircraft, moving with it. With `catch_on_link` the aircraft's distance from
+//! the pulley and its rate, sent over the landing link, take the free line's place (under slack
+//! the free line is longer than the distance). The reference is bounded so that the slide can
 //! always brake to rest within the rails at its braking deceleration. When the latch closes the
 //! slide brakes to rest at that deceleration and holds there.
 
@@ -103,6 +105,13 @@ pub struct LandingStationParams {
     pub catch_gain_1_s: f64,
     /// Margin kept from each rail end when braking (m). [EST] (default: 0.1)
     pub end_margin_m: f64,
+    /// The catch follows the aircraft by its distance from the slide's pulley and that
+    /// distance's rate, sent over the landing link (the link that carries the landing order),
+    /// instead of by the free line's length and rate. [EST, measured: in the front wind's tail
+    /// wind the winch at `min_speed_m_s` leaves 4-14 m of slack in the final, the free line
+    /// overstates the distance by as much, and the slide started too late in 14 of 30 landings
+    /// (touchdown past the cradle, the slide at rest)] (default: true)
+    pub catch_on_link: bool,
 }
 
 impl Default for LandingStationParams {
@@ -124,6 +133,7 @@ impl Default for LandingStationParams {
             target_length_m: 0.32,
             catch_gain_1_s: 5.0,
             end_margin_m: 0.1,
+            catch_on_link: true,
         }
     }
 }

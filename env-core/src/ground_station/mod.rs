@@ -164,6 +164,9 @@ pub struct GroundStation {
     reel_command_rad_s: Option<f64>,
     /// The landing mode, once commanded.
     landing: Option<LandingStation>,
+    /// The landing link's report for the next step: the aircraft's distance from the slide's
+    /// pulley and its rate (m, m/s) ([`GroundStation::set_landing_link`]).
+    landing_link: Option<(f64, f64)>,
     last_slide_acceleration_m_s2: f64,
     rejected_inputs: u64,
 }
@@ -199,6 +202,7 @@ impl GroundStation {
             controller: WinchController::new(law, x_s0),
             reel_command_rad_s: None,
             landing: None,
+            landing_link: None,
             last_slide_acceleration_m_s2: 0.0,
             rejected_inputs: 0,
         })
@@ -255,8 +259,12 @@ impl GroundStation {
                     + 2.0 * self.tensioner.speed_m_s
                     - self.slide.speed_m_s;
                 landing.maybe_sample_winch(t, self.tensioner.position_m, free_m);
+                let (catch_m, catch_rate_m_s) = match self.landing_link {
+                    Some(link) if p.landing.catch_on_link => link,
+                    _ => (free_m, free_rate_m_s),
+                };
                 let v_ref =
-                    landing.slide_reference_m_s(&p.slide, &self.slide, free_m, free_rate_m_s, h);
+                    landing.slide_reference_m_s(&p.slide, &self.slide, catch_m, catch_rate_m_s, h);
                 self.slide.drive(&p.slide, v_ref, 0.0, load, h);
                 landing.line_ref_m_s / p.winch.drum_radius_m
             } else {
@@ -277,6 +285,13 @@ impl GroundStation {
             slide_acceleration_m_s2: a,
             input_rejected: false,
         }
+    }
+
+    /// The landing link's report: the aircraft's straight distance from the slide's pulley and
+    /// its rate (m, m/s), for the catch of the next steps (with
+    /// `landing.catch_on_link`); `None` falls back to the free line.
+    pub fn set_landing_link(&mut self, report: Option<(f64, f64)>) {
+        self.landing_link = report.filter(|(d, r)| d.is_finite() && r.is_finite());
     }
 
     /// Enters the landing mode at `t_s` (the landing order): from the next step the winch

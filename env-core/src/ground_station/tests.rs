@@ -421,3 +421,26 @@ fn params_round_trip_through_serde_and_reject_unknown_fields() {
     assert_eq!(partial.slide.mass_kg, 9.0);
     assert!(serde_json::from_str::<GroundStationParams>(r#"{"slide": {"mass": 8.0}}"#).is_err());
 }
+
+#[test]
+fn the_catch_follows_the_landing_link_under_slack_and_the_free_line_without_it() {
+    // 40 m of free line, but the link reports the aircraft 3 m from the pulley, closing at
+    // 10 m/s (the rest is slack): the catch engages on the link, not on the line.
+    let run = |catch_on_link: bool, link: Option<(f64, f64)>| {
+        let mut p = GroundStationParams::default();
+        p.landing.catch_on_link = catch_on_link;
+        let mut gs = GroundStation::new(&p, 40.0).unwrap();
+        gs.begin_landing(0.0);
+        for k in 0..50 {
+            gs.set_landing_link(link);
+            gs.step(f64::from(k) * DT, DT, 0.5, SlideLoad::default());
+        }
+        gs.catch_phase().unwrap()
+    };
+    let link = Some((3.0, -10.0));
+    assert_eq!(run(true, link), CatchPhase::Following);
+    assert_eq!(run(false, link), CatchPhase::Waiting);
+    assert_eq!(run(true, None), CatchPhase::Waiting);
+    // A non-finite report is no report.
+    assert_eq!(run(true, Some((f64::NAN, -10.0))), CatchPhase::Waiting);
+}
