@@ -5,13 +5,18 @@ controller, the landing order, the reference landing controller onto the slide's
 :func:`simulate_cycle` flies it and returns the 50 Hz :class:`~tetherfly.simulate.Trajectory`
 with the core's landing report; :func:`plot_approaches` draws the approaches of one or more
 cycles (top and side views near the station, with the rails, the deck and the glide path);
-:func:`landing_lines` is the report as text.
+:func:`landing_lines` is the report as text. :func:`touchdown_table` gives the touchdown figures
+of many cycles per wind with the benchmark's statistics, and ``python -m tetherfly.landing``
+prints that table (markdown) and writes the approaches' figure (docs/benchmark.md, "Landing").
 """
 
 from __future__ import annotations
 
+import argparse
 import json
-from collections.abc import Sequence
+import math
+from collections import Counter
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -90,13 +95,18 @@ def plot_approaches(
     flights: Sequence[tuple[str, Trajectory, dict[str, Any]]],
     *,
     reach_m: float = 120.0,
+    zoom_m: float | None = None,
 ) -> Figure:
     """Top view (lateral offset vs distance along the rails) and side view (height vs distance)
     of each flight's landing, from its order to its end, within ``reach_m`` of the station,
-    with the rails' deck and the glide path of the first flight's configuration."""
-    fig = Figure(figsize=(10, 7), layout="constrained")
+    with the rails' deck and the glide path of the first flight's configuration. With
+    ``zoom_m``, a second column shows the last ``zoom_m`` metres at the deck's scale (1 m
+    either side of the axis, the height up to 3 m above the deck)."""
+    cols = 1 if zoom_m is None else 2
+    fig = Figure(figsize=(10 if cols == 1 else 15, 7), layout="constrained")
     FigureCanvasAgg(fig)
-    top, side = fig.subplots(2, 1, sharex=True)
+    axes = fig.subplots(2, cols, squeeze=False)
+    views = [(axes[0][c], axes[1][c]) for c in range(cols)]
     for label, traj, report in flights:
         order = report["events"].get("order_s")
         if order is None:
@@ -106,33 +116,186 @@ def plot_approaches(
         near = np.hypot(p[:, 0], p[:, 1]) <= reach_m
         x, y, z = (np.where(near, p[:, i], np.nan) for i in range(3))
         outcome = report["outcome"] or "undecided"
-        (line,) = top.plot(x, y, lw=1.0, label=f"{label}: {outcome}")
-        side.plot(x, z, lw=1.0, color=line.get_color())
         td = report["events"].get("touchdown")
+        q = None
         if td is not None:
-            i = int(np.searchsorted(traj.t_s, td["t_s"]))
-            i = min(i, len(traj) - 1)
+            i = min(int(np.searchsorted(traj.t_s, td["t_s"])), len(traj) - 1)
             q = traj.position_xyz_m[i]
-            top.plot(q[0], q[1], "x", color=line.get_color())
-            side.plot(q[0], q[2], "x", color=line.get_color())
+        color = None
+        for top, side in views:
+            (line,) = top.plot(x, y, lw=1.0, color=color, label=f"{label}: {outcome}")
+            color = line.get_color()
+            side.plot(x, z, lw=1.0, color=color)
+            if q is not None:
+                top.plot(q[0], q[1], "x", color=color)
+                side.plot(q[0], q[2], "x", color=color)
+    deck_m = None
     if flights:
         cfg = flights[0][1].config
         rails_m = cfg["sim"]["ground_station"]["slide"]["rail_length_m"]
         launcher = cfg["sim"]["launcher"]
         deck_m = launcher["rail_height_m"] + launcher["cradle_offset_m"][1]
         half_w = cfg["sim"]["deck"]["half_width_m"]
+        for k, (top, side) in enumerate(views):
+            first = k == 0
+            for ax in (top, side):
+                ax.axvspan(
+                    0.0, rails_m, color="0.85", label="rails" if ax is top and first else None
+                )
+            top.fill_between(
+                [0.0, rails_m], -half_w, half_w, color="0.5", label="deck" if first else None
+            )
+            side.axhline(deck_m, color="0.5", lw=0.8, label="deck height" if first else None)
+    for k, (top, side) in enumerate(views):
+        top.set_ylabel("across the rails Y (m)")
+        side.set_xlabel("along the rails X (m)")
+        side.set_ylabel("altitude Z (m)")
+        if k == 0:
+            top.set_title("Landing approaches: top view (toward the station, left to right)")
+            side.set_title("side view")
+            top.legend(loc="upper right", fontsize=7)
+            side.legend(loc="upper right", fontsize=7)
+            for ax in (top, side):
+                ax.set_xlim(reach_m, -10.0)
+        else:
+            top.set_title(f"the last {zoom_m:g} m, at the deck's scale")
+            side.set_title("the last metres: height")
+            for ax in (top, side):
+                ax.set_xlim(zoom_m, -2.0)
+            top.set_ylim(-1.0, 1.0)
+            if deck_m is not None:
+                side.set_ylim(deck_m - 0.5, deck_m + 3.0)
         for ax in (top, side):
-            ax.axvspan(0.0, rails_m, color="0.85", label="rails" if ax is top else None)
-        top.fill_between([0.0, rails_m], -half_w, half_w, color="0.5", label="deck")
-        side.axhline(deck_m, color="0.5", lw=0.8, label="deck height")
-    top.set_ylabel("across the rails Y (m)")
-    top.set_title("Landing approaches: top view (toward the station, left to right)")
-    top.legend(loc="upper right", fontsize=7)
-    side.set_xlabel("along the rails X (m)")
-    side.set_ylabel("altitude Z (m)")
-    side.set_title("side view")
-    side.legend(loc="upper right", fontsize=7)
-    for ax in (top, side):
-        ax.set_xlim(reach_m, -10.0)
-        ax.grid(True, alpha=0.3)
+            ax.grid(True, alpha=0.3)
     return fig
+
+
+#: The touchdown table's figures: (column, unit, value of a report, or None where undefined).
+#: The first-contact figures come from the core's touchdown state, the approach's tension from
+#: its line statistics (``LandingReport``), the time to land from the order to the latch.
+TOUCHDOWN_FIGURES: tuple[tuple[str, str, Callable[[dict[str, Any]], float | None]], ...] = (
+    ("lateral error (abs, across)", "m", lambda r: _touchdown(r, "across_m", abs)),
+    ("longitudinal error along", "m", lambda r: _touchdown(r, "along_m")),
+    ("sink speed", "m/s", lambda r: _touchdown(r, "sink_speed_m_s")),
+    ("speed relative to the slide", "m/s", lambda r: _touchdown(r, "speed_relative_to_slide_m_s")),
+    ("roll (abs)", "deg", lambda r: _touchdown(r, "roll_rad", lambda v: abs(math.degrees(v)))),
+    ("pitch", "deg", lambda r: _touchdown(r, "pitch_rad", math.degrees)),
+    (
+        "heading error (abs)",
+        "deg",
+        lambda r: _touchdown(r, "heading_error_rad", lambda v: abs(math.degrees(v))),
+    ),
+    ("approach tension p50", "N", lambda r: r.get("approach_tension_p50_n")),
+    ("approach tension p95", "N", lambda r: r.get("approach_tension_p95_n")),
+    ("approach tension max", "N", lambda r: r.get("approach_tension_max_n")),
+    ("time to land", "s", lambda r: r.get("time_to_land_s") if r["outcome"] == "landed" else None),
+)
+
+
+def _touchdown(
+    report: dict[str, Any], key: str, f: Callable[[float], float] = float
+) -> float | None:
+    """``f`` of the first contact's ``key``; None without a first contact on the deck's top (a
+    contact after a strike on its side or end is the wreck's, not a touchdown)."""
+    ev = report["events"]
+    td, strike = ev.get("touchdown"), ev.get("side_strike_s")
+    if td is None or (strike is not None and strike <= td["t_s"]):
+        return None
+    return f(td[key])
+
+
+def _outcome_key(report: dict[str, Any]) -> str:
+    outcome = report["outcome"] or "undecided"
+    return f"{outcome}:{report['cause']}" if report.get("cause") else outcome
+
+
+def touchdown_table(
+    reports: dict[str, Sequence[dict[str, Any]]], reps: int = 10_000
+) -> list[dict[str, Any]]:
+    """One row per wind of ``reports`` (wind -> the landing reports of its seeds): ``landed``
+    (count, of ``n``, with the 95 % Wilson interval), ``outcomes`` (counts by outcome and
+    cause), and for each of :data:`TOUCHDOWN_FIGURES` the interquartile mean with its 95 %
+    bootstrap interval (``tetherfly.benchmark.stats.iqm_interval``, the benchmark's
+    statistics) over the cycles where the figure is defined: the first-contact figures over
+    every cycle that touched the deck's top, landed or not (what a miss looked like is the point
+    of a touchdown table), the time to land over the landed ones."""
+    from tetherfly.benchmark.stats import iqm_interval, wilson_interval
+
+    rows = []
+    for wind, rs in reports.items():
+        landed = sum(r["outcome"] == "landed" for r in rs)
+        row: dict[str, Any] = {
+            "wind": wind,
+            "n": len(rs),
+            "landed": landed,
+            "landed_ci": wilson_interval(landed, len(rs)),
+            "outcomes": dict(Counter(_outcome_key(r) for r in rs)),
+        }
+        for name, _unit, value in TOUCHDOWN_FIGURES:
+            vals = [v for v in (value(r) for r in rs) if v is not None and math.isfinite(v)]
+            row[name] = iqm_interval([np.asarray(vals)], reps=reps)
+        rows.append(row)
+    return rows
+
+
+def _cell(stat: dict[str, Any]) -> str:
+    if stat["iqm"] is None:
+        return "-"
+    lo, hi = stat["ci"]
+    return f"{stat['iqm']:.2f} [{lo:.2f}, {hi:.2f}]"
+
+
+def table_markdown(rows: Sequence[dict[str, Any]]) -> str:
+    """:func:`touchdown_table`'s rows as two markdown tables: outcomes, and the figures."""
+    out = ["| wind | landed | 95 % | outcomes |", "|---|---|---|---|"]
+    for r in rows:
+        lo, hi = r["landed_ci"]
+        causes = ", ".join(f"{k} {v}" for k, v in sorted(r["outcomes"].items()))
+        out.append(f"| {r['wind']} | {r['landed']}/{r['n']} | [{lo:.2f}, {hi:.2f}] | {causes} |")
+    out += ["", "| figure | " + " | ".join(r["wind"] for r in rows) + " |"]
+    out.append("|---|" + "---|" * len(rows))
+    for name, unit, _ in TOUCHDOWN_FIGURES:
+        cells = " | ".join(f"{_cell(r[name])} (n {r[name]['n']})" for r in rows)
+        out.append(f"| {name} ({unit}) | {cells} |")
+    return "\n".join(out)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """``python -m tetherfly.landing``: the touchdown table of seeds 1..N per wind (markdown on
+    stdout) and, with ``--figure``, the approaches of the first ``--plotted`` seeds of each of
+    ``--figure-winds``."""
+    parser = argparse.ArgumentParser(prog="python -m tetherfly.landing", description=main.__doc__)
+    parser.add_argument("--seeds", type=int, default=10, help="seeds 1..N per wind (default 10)")
+    parser.add_argument(
+        "--winds",
+        nargs="+",
+        default=["calm", "front", "side", "gusty", "front_strong", "side_strong", "gusty_strong"],
+        help="wind presets (default: calm, the paper's three and the three strong ones)",
+    )
+    parser.add_argument("--figure", help="write the approaches' figure (PNG) here")
+    parser.add_argument("--plotted", type=int, default=3, help="seeds per wind in the figure")
+    parser.add_argument(
+        "--figure-winds",
+        nargs="+",
+        default=["calm", "front", "side", "gusty"],
+        help="the winds drawn in the figure (default: calm and the paper's three)",
+    )
+    args = parser.parse_args(argv)
+    if args.seeds < 1 or args.plotted < 0:
+        parser.error("--seeds must be at least 1 and --plotted at least 0")
+    reports: dict[str, list[dict[str, Any]]] = {}
+    flights = []
+    for wind in args.winds:
+        reports[wind] = []
+        for seed in range(1, args.seeds + 1):
+            traj, report = simulate_cycle(wind=wind, seed=seed)
+            reports[wind].append(report)
+            if seed <= args.plotted and wind in args.figure_winds:
+                flights.append((f"{wind} {seed}", traj, report))
+    print(table_markdown(touchdown_table(reports)))
+    if args.figure:
+        plot_approaches(flights, zoom_m=40.0).savefig(args.figure, dpi=100)
+
+
+if __name__ == "__main__":
+    main()
