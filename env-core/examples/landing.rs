@@ -44,7 +44,20 @@ fn summary(seeds: u64, presets: &[String]) -> Result<(), Box<dyn std::error::Err
         for seed in 1..=seeds {
             let c = run_cycle(&p, seed)?;
             let r = &c.landing;
+            // Where a strike hit: past the deck's end (low on arrival) or its side.
+            let strike = r.events.side_strike_s.and_then(|t| {
+                let at = c.log.records.iter().find(|x| x.t_s >= t)?;
+                let half_width = p.mission.sim.deck.half_width_m;
+                Some(if at.position_xyz_m[1].abs() >= half_width - 0.02 {
+                    "side"
+                } else {
+                    "end"
+                })
+            });
             let key = match (&r.outcome, &r.cause) {
+                (Some(o), Some(cause)) if cause == "side_strike" => {
+                    format!("{}:{cause}({})", o.name(), strike.unwrap_or("?"))
+                }
                 (Some(o), Some(cause)) => format!("{}:{cause}", o.name()),
                 (Some(o), None) => o.name().to_string(),
                 (None, _) => "undecided".to_string(),
@@ -59,6 +72,48 @@ fn summary(seeds: u64, presets: &[String]) -> Result<(), Box<dyn std::error::Err
             });
             if let Some(w) = pass {
                 passes.push((w[1].position_xyz_m[1], w[1].position_xyz_m[2] - z_td));
+            }
+            if std::env::var("TETHERFLY_CYCLE_STATIONS").is_ok() {
+                // Lateral offset and rate at stations along the final, and the roll tracking.
+                let mut line = format!("  seed {seed}:");
+                for station in [60.0, 40.0, 20.0, 10.0, 5.0] {
+                    let at = c.log.records.windows(2).find(|w| {
+                        w[0].t_s > order
+                            && w[0].phase >= 5
+                            && w[0].position_xyz_m[0] > x_td + station
+                            && w[1].position_xyz_m[0] <= x_td + station
+                    });
+                    if let Some(w) = at {
+                        let r = &w[1];
+                        line += &format!(
+                            " x{station}: y {:+.2} vy {:+.2} dz {:+.2} vz {:+.2} va {:.1}",
+                            r.position_xyz_m[1],
+                            r.velocity_xyz_m_s[1],
+                            r.position_xyz_m[2] - r.altitude_ref_m,
+                            r.velocity_xyz_m_s[2],
+                            r.airspeed_m_s
+                        );
+                    }
+                }
+                let fin: Vec<_> = c
+                    .log
+                    .records
+                    .iter()
+                    .filter(|x| x.t_s > order && x.phase == 6)
+                    .collect();
+                if !fin.is_empty() {
+                    let n = fin.len() as f64;
+                    let e = fin.iter().map(|x| x.roll_ref_rad - x.roll_rad).sum::<f64>() / n;
+                    let a = fin.iter().map(|x| x.aileron_rad).sum::<f64>() / n;
+                    let b = fin.iter().map(|x| x.beta_rad).sum::<f64>() / n;
+                    line += &format!(
+                        " | final roll err {:+.2} deg aileron {:+.2} deg beta {:+.2} deg",
+                        e.to_degrees(),
+                        a.to_degrees(),
+                        b.to_degrees()
+                    );
+                }
+                println!("{line}");
             }
         }
         let fmt: Vec<String> = passes
