@@ -1,0 +1,383 @@
+//! [`LandingParams`]: the landing high level's geometry, legs, glide path and flare, each with
+//! its reason, and their checks.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ParamError, check_positive, check_range};
+
+/// Parameters of the landing high level. Geometry first (set from the station by
+/// [`LandingParams::for_station`]), then the legs, the glide path, the flare.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LandingParams {
+    /// The rails' course gamma_to (rad). (default: 0)
+    pub rails_course_rad: f64,
+    /// Touchdown point p_td (X, Y, Z) (m): the cradle's holding point at the slide's waiting
+    /// position, at the deck's height. [DERIVED from the default station: 4.2 m + 0.1 m, deck
+    /// 1.25 m] (default: [4.3, 0, 1.25])
+    pub touchdown_xyz_m: [f64; 3],
+    /// Along-axis distance D_out of the turn-in point (m). [EST: the glide path from Z_app
+    /// (about 90 m) plus the 180 degree turn's radius and its settling; the line's 150 m
+    /// bound the far end] (default: 115)
+    pub outbound_distance_m: f64,
+    /// Lateral offset y0 of the turn-in point from the axis, on the side the aircraft is (m).
+    /// [DERIVED: 2 R_min, the diameter of eq. 25's tightest turn, so that the turn ends on the
+    /// axis] (default: 40)
+    pub outbound_offset_m: f64,
+    /// Approach altitude Z_app above ground (m). [EST: below the eight, high enough for the
+    /// turn's sag] (default: 12)
+    pub approach_altitude_m: f64,
+    /// Glide-path angle gamma_gs, positive descending (rad). [EST: 7 degrees, steeper than the
+    /// 4-5 degree RC-glider habit so that the final fits in the tether's reach; the glider's
+    /// clean glide is 7.8 degrees at 13 m/s, so thrust stays positive] (default: 0.122)
+    pub glide_slope_rad: f64,
+    /// Look-ahead L_la of the axis-following law (m). [EST: a lateral time constant L_la / V
+    /// of about 3 s, three times the course loop's 1 / K_phi] (default: 30)
+    pub lookahead_m: f64,
+    /// Shortest look-ahead near the touchdown point, as a time at the ground speed (s).
+    /// [EST, measured: a fixed 8 m at 13.6 m/s (0.6 s, shorter than the course loop's 1 s)
+    /// made the aircraft weave +-1.5 m across the axis in the final] (default: 0.8)
+    pub min_lookahead_s: f64,
+    /// Distance D_final at which the final begins, and the go-around is decided (m). [EST,
+    /// measured: from 30-40 m a go-around's turn (R_min = 20 m) ends over the station]
+    /// (default: 50)
+    pub final_distance_m: f64,
+    /// Largest lateral error at the final's start; beyond it the aircraft goes around (m).
+    /// [EST] (default: 6)
+    pub go_around_lateral_m: f64,
+    /// Largest height above the glide path at the final's start; beyond it the aircraft goes
+    /// around, losing height on the outbound leg (m). [EST, measured: from the eight's 50 m
+    /// the first approach arrives 5 m high and the glider, at zero thrust on its 6 degree
+    /// glide, cannot regain the 4 degree path before the rails] (default: 2)
+    pub go_around_height_m: f64,
+    /// Airspeed reference on the outbound leg and the approach v_app (m/s). [EST: 1.5 V_stall
+    /// (7.45 m/s), margin for the paper's gusts] (default: 11)
+    pub approach_airspeed_m_s: f64,
+    /// Airspeed reference in the final and the flare v_final (m/s). [EST: 1.3 V_stall]
+    /// (default: 10)
+    pub final_airspeed_m_s: f64,
+    /// Angle of attack alpha_app of the trimmed glide path at v_final (rad): the pitch
+    /// feed-forward. [DERIVED: trim::trim_straight_flight of the default aircraft at 10 m/s on
+    /// -7 degrees] (default: 0.062)
+    pub approach_alpha_rad: f64,
+    /// Altitude gain K_z (1/s). [EST: a 2.5 s altitude time constant, four times faster than
+    /// eq. 31's 10 s, as the glide path is 10 s long] (default: 0.4)
+    pub altitude_gain_1_s: f64,
+    /// Integral gain K_gi on the flight-path error, added to the pitch reference (1/s).
+    /// [EST, measured: the paper's pitch loop has no integrator and at 10-11 m/s the glider
+    /// held its pitch 6-11 degrees off the reference, climbing on the approach's thrust; the
+    /// integral trims that out within a few seconds] (default: 0.5)
+    pub flight_path_integral_1_s: f64,
+    /// Bound of the flight-path integral (rad). [EST: 15 degrees] (default: 0.26)
+    pub flight_path_integral_limit_rad: f64,
+    /// Bound of the commanded flight path (rad). [EST: 12 degrees] (default: 0.21)
+    pub max_flight_path_rad: f64,
+    /// Roll bound in the final phi_final (rad). [EST: 15 degrees] (default: 0.26)
+    pub final_roll_limit_rad: f64,
+    /// Time constant tau_flare of the flare's sink law h' = -h / tau (s). [EST] (default: 0.5)
+    pub flare_time_constant_s: f64,
+    /// Sink speed kept down to the touchdown (m/s). [EST: the touchdown box's 1 m/s over
+    /// three] (default: 0.3)
+    pub touchdown_sink_m_s: f64,
+    /// Roll bound in the flare phi_flare (rad). [EST: 6 degrees] (default: 0.1)
+    pub flare_roll_limit_rad: f64,
+    /// Height above the deck below which the aircraft counts as on it (m). [EST: a few
+    /// centimetres, within the GPS/baro fusion's noise] (default: 0.03)
+    pub contact_height_m: f64,
+    /// Pitch held after the contact (rad): the cradle's. [DERIVED: launcher.cradle_pitch_rad]
+    /// (default: 0.1)
+    pub rollout_pitch_rad: f64,
+    /// Natural frequency omega_y of the lateral loop on the axis (rad/s): the pair of poles
+    /// the lateral state feedback places beside the roll loop's own (see [`LateralGains`]).
+    /// [EST: settles a 2 m capture error in about 4 / (zeta omega) = 5 s, the final's length
+    /// at 11 m/s, while staying below the roll loop's 2.7 1/s] (default: 1.0)
+    pub lateral_frequency_rad_s: f64,
+    /// Damping ratio zeta_y of the lateral loop's pole pair. [EST: 0.8, little overshoot on
+    /// a 0.3 m wide deck] (default: 0.8)
+    pub lateral_damping: f64,
+    /// Pole -c of the lateral loop's integral on the offset (1/s); 0 leaves it out. [EST,
+    /// measured (30 seeds, side wind): without it the aircraft passes the cradle 0.11 m off the
+    /// axis (median), 14 of 30 within the latch's 0.1 m; with 0.8, 0.06 m and 26 of 30; 0.5 sat
+    /// between and left a slow 0.11 m tail in calm air] (default: 0.8)
+    pub lateral_integral_pole_1_s: f64,
+    /// Largest roll the lateral integral may ask (rad). [EST: 5 degrees, about what a steady
+    /// disturbance needs (docs/controller.md)] (default: 0.09)
+    pub lateral_integral_limit_rad: f64,
+    /// Real pole -a the final's vertical state feedback ([`VerticalGains`]) places for the
+    /// height above the glide path (1/s); 0 keeps the approach's law in the final. [EST,
+    /// measured (20 seeds a wind): the height where the aircraft passes the cradle, p10/p50/p90,
+    /// front 0.22/0.56/0.97 m with the approach's law, 0.03/0.15/0.38 m with 2.5; side
+    /// -0.34/-0.01/0.44 and -0.25/-0.07/0.19 m] (default: 2.5)
+    pub vertical_height_pole_1_s: f64,
+    /// Pole -c of the vertical feedback's integral on the height error (1/s). [EST, measured:
+    /// 0.3 left the front wind's passing height at 0.28 m median, 1.0 at 0.15 m]
+    /// (default: 1.0)
+    pub vertical_integral_pole_1_s: f64,
+    /// Lateral distance from the axis within which the lateral state feedback takes over from
+    /// the course law (m); beyond it, and with a course more than `capture_course_rad` off the
+    /// approach, the course law (eq. 28 on the carrot) flies the turn onto the axis. [EST: the
+    /// state feedback's roll at 4 m is about the final's roll bound] (default: 4)
+    pub capture_lateral_m: f64,
+    /// Largest course error to the approach course at the capture (rad). [EST: 20 degrees]
+    /// (default: 0.35)
+    pub capture_course_rad: f64,
+    /// Course gain K_phi of eq. 21 (1/s). [PAPER Table II] (default: 1)
+    pub k_phi_1_s: f64,
+    /// Minimum turn radius R_min of eq. 25 (m). [PAPER Table II] (default: 20)
+    pub min_turn_radius_m: f64,
+}
+
+impl Default for LandingParams {
+    fn default() -> Self {
+        Self {
+            rails_course_rad: 0.0,
+            touchdown_xyz_m: [4.3, 0.0, 1.25],
+            outbound_distance_m: 85.0,
+            outbound_offset_m: 40.0,
+            approach_altitude_m: 6.0,
+            glide_slope_rad: 0.07,
+            lookahead_m: 30.0,
+            min_lookahead_s: 0.8,
+            final_distance_m: 50.0,
+            go_around_lateral_m: 6.0,
+            go_around_height_m: 2.0,
+            approach_airspeed_m_s: 11.0,
+            final_airspeed_m_s: 9.5,
+            approach_alpha_rad: 0.062,
+            altitude_gain_1_s: 0.4,
+            flight_path_integral_1_s: 1.0,
+            flight_path_integral_limit_rad: 0.4,
+            max_flight_path_rad: 0.21,
+            final_roll_limit_rad: 0.26,
+            flare_time_constant_s: 0.5,
+            touchdown_sink_m_s: 0.3,
+            flare_roll_limit_rad: 0.1,
+            contact_height_m: 0.03,
+            rollout_pitch_rad: 0.1,
+            lateral_frequency_rad_s: 1.0,
+            lateral_damping: 0.8,
+            lateral_integral_pole_1_s: 0.8,
+            vertical_height_pole_1_s: 2.5,
+            vertical_integral_pole_1_s: 1.0,
+            lateral_integral_limit_rad: 0.09,
+            capture_lateral_m: 4.0,
+            capture_course_rad: 0.35,
+            k_phi_1_s: 1.0,
+            min_turn_radius_m: 20.0,
+        }
+    }
+}
+
+impl LandingParams {
+    /// The defaults with the geometry of the station in `sim`: the rails' course, the cradle's
+    /// holding point at the slide's waiting position, the deck's height.
+    pub fn for_station(sim: &crate::sim::SimParams) -> Self {
+        let l = &sim.launcher;
+        let g = sim.takeoff_course_rad;
+        let along = sim.ground_station.landing.wait_position_m + l.cradle_offset_m[0];
+        Self {
+            rails_course_rad: g,
+            touchdown_xyz_m: [
+                along * g.cos(),
+                along * g.sin(),
+                l.rail_height_m + l.cradle_offset_m[1],
+            ],
+            rollout_pitch_rad: l.cradle_pitch_rad,
+            ..Self::default()
+        }
+    }
+
+    /// Checks every field; errors name `landing.<field>`.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let f = |n: &str| format!("landing.{n}");
+        let pi = std::f64::consts::PI;
+        check_range(
+            &f("rails_course_rad"),
+            self.rails_course_rad,
+            -pi,
+            pi,
+            "rad",
+        )?;
+        for (i, c) in self.touchdown_xyz_m.iter().enumerate() {
+            check_range(
+                &format!("landing.touchdown_xyz_m[{i}]"),
+                *c,
+                -100.0,
+                100.0,
+                "m",
+            )?;
+        }
+        check_range(
+            &f("outbound_distance_m"),
+            self.outbound_distance_m,
+            2.0 * self.min_turn_radius_m,
+            150.0,
+            "m (beyond a turn's diameter, within the 150 m line)",
+        )?;
+        check_range(
+            &f("outbound_offset_m"),
+            self.outbound_offset_m,
+            0.0,
+            150.0,
+            "m",
+        )?;
+        check_range(
+            &f("approach_altitude_m"),
+            self.approach_altitude_m,
+            self.touchdown_xyz_m[2] + 1.0,
+            150.0,
+            "m (above the deck by 1 m at least)",
+        )?;
+        check_range(
+            &f("glide_slope_rad"),
+            self.glide_slope_rad,
+            0.01,
+            0.35,
+            "rad",
+        )?;
+        check_positive(&f("lookahead_m"), self.lookahead_m, 500.0, "m")?;
+        check_range(&f("min_lookahead_s"), self.min_lookahead_s, 0.1, 20.0, "s")?;
+        check_range(
+            &f("final_distance_m"),
+            self.final_distance_m,
+            1.0,
+            self.outbound_distance_m,
+            "m (within outbound_distance_m)",
+        )?;
+        check_positive(
+            &f("go_around_lateral_m"),
+            self.go_around_lateral_m,
+            100.0,
+            "m",
+        )?;
+        check_positive(
+            &f("go_around_height_m"),
+            self.go_around_height_m,
+            100.0,
+            "m",
+        )?;
+        check_positive(
+            &f("approach_airspeed_m_s"),
+            self.approach_airspeed_m_s,
+            40.0,
+            "m/s",
+        )?;
+        check_positive(
+            &f("final_airspeed_m_s"),
+            self.final_airspeed_m_s,
+            40.0,
+            "m/s",
+        )?;
+        check_range(
+            &f("approach_alpha_rad"),
+            self.approach_alpha_rad,
+            -0.2,
+            0.3,
+            "rad",
+        )?;
+        check_positive(&f("altitude_gain_1_s"), self.altitude_gain_1_s, 10.0, "1/s")?;
+        check_range(
+            &f("flight_path_integral_1_s"),
+            self.flight_path_integral_1_s,
+            0.0,
+            10.0,
+            "1/s",
+        )?;
+        check_range(
+            &f("flight_path_integral_limit_rad"),
+            self.flight_path_integral_limit_rad,
+            0.0,
+            0.8,
+            "rad",
+        )?;
+        check_positive(
+            &f("max_flight_path_rad"),
+            self.max_flight_path_rad,
+            0.8,
+            "rad",
+        )?;
+        check_positive(
+            &f("final_roll_limit_rad"),
+            self.final_roll_limit_rad,
+            1.0,
+            "rad",
+        )?;
+        check_positive(
+            &f("flare_time_constant_s"),
+            self.flare_time_constant_s,
+            10.0,
+            "s",
+        )?;
+        check_positive(
+            &f("touchdown_sink_m_s"),
+            self.touchdown_sink_m_s,
+            5.0,
+            "m/s",
+        )?;
+        check_positive(
+            &f("flare_roll_limit_rad"),
+            self.flare_roll_limit_rad,
+            1.0,
+            "rad",
+        )?;
+        check_range(&f("contact_height_m"), self.contact_height_m, 0.0, 1.0, "m")?;
+        check_range(
+            &f("rollout_pitch_rad"),
+            self.rollout_pitch_rad,
+            -0.3,
+            0.4,
+            "rad",
+        )?;
+        check_positive(
+            &f("lateral_frequency_rad_s"),
+            self.lateral_frequency_rad_s,
+            10.0,
+            "rad/s",
+        )?;
+        check_range(&f("lateral_damping"), self.lateral_damping, 0.1, 3.0, "-")?;
+        check_range(
+            &f("lateral_integral_pole_1_s"),
+            self.lateral_integral_pole_1_s,
+            0.0,
+            10.0,
+            "1/s",
+        )?;
+        check_range(
+            &f("lateral_integral_limit_rad"),
+            self.lateral_integral_limit_rad,
+            0.0,
+            0.5,
+            "rad",
+        )?;
+        check_range(
+            &f("vertical_height_pole_1_s"),
+            self.vertical_height_pole_1_s,
+            0.0,
+            20.0,
+            "1/s",
+        )?;
+        check_range(
+            &f("vertical_integral_pole_1_s"),
+            self.vertical_integral_pole_1_s,
+            0.0,
+            10.0,
+            "1/s",
+        )?;
+        check_range(
+            &f("capture_lateral_m"),
+            self.capture_lateral_m,
+            0.0,
+            self.go_around_lateral_m,
+            "m (within go_around_lateral_m)",
+        )?;
+        check_range(
+            &f("capture_course_rad"),
+            self.capture_course_rad,
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+            "rad",
+        )?;
+        check_positive(&f("k_phi_1_s"), self.k_phi_1_s, 100.0, "1/s")?;
+        check_positive(&f("min_turn_radius_m"), self.min_turn_radius_m, 1.0e3, "m")
+    }
+}
