@@ -261,11 +261,20 @@ impl TaskEnv {
         let reel_speed_m_s = reel_speed_of_action(&self.episode_params, &checked);
         let ticks = self.ticks_per_decision;
         let max_steps = self.max_steps;
-        let Some(mut ep) = self.episode.take() else {
+        // Borrowed in place, field by field: the episode is a few kB, and moving it out of its
+        // slot and back at every decision cost 1.2 % of a step (docs/performance.md).
+        let Self {
+            episode,
+            episode_params: params,
+            pattern,
+            obs,
+            dim,
+            ..
+        } = self;
+        let Some(ep) = episode.as_mut() else {
             return Err(TaskError::NotReset);
         };
         if ep.done {
-            self.episode = Some(ep);
             return Err(TaskError::EpisodeOver);
         }
         if let Command::Guidance(refs) = command {
@@ -276,7 +285,6 @@ impl TaskEnv {
         if let Some(v) = reel_speed_m_s {
             // Finite by the action's check.
             if ep.system.set_reel_speed_command(Some(v)).is_err() {
-                self.episode = Some(ep);
                 return Err(TaskError::InvalidAction {
                     index: super::IDX_REEL_SPEED,
                     action: format!("{action:?}"),
@@ -286,7 +294,7 @@ impl TaskEnv {
         let mut acc = RewardAccumulator::default();
         let mut cause = None;
         for _ in 0..ticks {
-            cause = self.tick(&mut ep, &command, &mut acc);
+            cause = Self::tick(params, pattern, ep, &command, &mut acc);
             if cause.is_some() {
                 break;
             }
@@ -295,20 +303,15 @@ impl TaskEnv {
         ep.log.actions.push(checked);
         // The observation's signals go through the same finite check as the state's (the
         // ground station's are not checked by the tick).
-        if !Self::write_obs(
-            &mut self.obs[..self.dim],
-            &self.episode_params,
-            &self.pattern,
-            &ep,
-        ) {
+        if !Self::write_obs(&mut obs[..*dim], params, pattern, ep) {
             cause.get_or_insert(TerminationCause::Numerical);
         }
         let terminated = cause.is_some();
         let truncated = !terminated && ep.steps >= max_steps;
         ep.done = terminated || truncated;
-        let terms = acc.terms(&self.episode_params.reward, terminated);
+        let terms = acc.terms(&params.reward, terminated);
         ep.episode_return += terms.total();
-        let outcome = StepOutcome {
+        Ok(StepOutcome {
             reward: terms.total(),
             terms,
             terminated,
@@ -318,14 +321,13 @@ impl TaskEnv {
             phase: ep.phase,
             active_target: ep.target,
             twist_turns: ep.twist.turns(),
-        };
-        self.episode = Some(ep);
-        Ok(outcome)
+        })
     }
 
     /// One 50 Hz control tick; returns the termination cause, if any.
     fn tick(
-        &self,
+        params: &TaskParams,
+        pattern: &Pattern,
         ep: &mut Episode,
         command: &Command,
         acc: &mut RewardAccumulator,
@@ -341,7 +343,7 @@ impl TaskEnv {
         let sim = ep.system.sim();
         // Ideal sensors measure the truth itself: not worth computing twice (the Euler angles'
         // atan2 and asin). The episode's sensors: a reset may change them.
-        let truth = if self.episode_params.mission.sim.sensors.is_ideal() {
+        let truth = if params.mission.sim.sensors.is_ideal() {
             ep.meas
         } else {
             sim.true_measurements()
@@ -352,7 +354,7 @@ impl TaskEnv {
         let dt = CONTROL_PERIOD_S;
         let pos = truth.position_xyz_m;
         let contact = sim.contact();
-        let mission = &self.episode_params.mission;
+        let mission = &params.mission;
 
         // The task's phase and target: eq. 26 picks the farthest target at the safe altitude,
         // eq. 29 switches from then on. The phase changes are the episode's events.
@@ -369,10 +371,10 @@ impl TaskEnv {
                     ep.phase = Phase::Transition;
                     ep.events.safe_altitude_s = Some(t);
                 }
-                target = self.pattern.farthest(pos);
+                target = pattern.farthest(pos);
             }
             Phase::Transition | Phase::FigureEight => {
-                target = self.pattern.switched(target, pos);
+                target = pattern.switched(target, pos);
             }
             // The figure-of-eight tasks never land.
             Phase::LandingOutbound
@@ -383,7 +385,7 @@ impl TaskEnv {
         }
         // Progress toward the target that was active during this tick, then the switch. Each
         // integrand is clipped to what a flight can produce (reward.rs: bounded by construction).
-        let d = self.pattern.horizontal_distance_m(ep.target, pos);
+        let d = pattern.horizontal_distance_m(ep.target, pos);
         let max_progress = MAX_PROGRESS_SPEED_M_S * CONTROL_PERIOD_S;
         acc.progress_m += (ep.target_distance_m - d).clamp(-max_progress, max_progress);
         ep.target_distance_m = d;
@@ -399,14 +401,14 @@ impl TaskEnv {
                 }
             }
             ep.target = target;
-            ep.target_distance_m = self.pattern.horizontal_distance_m(target, pos);
+            ep.target_distance_m = pattern.horizontal_distance_m(target, pos);
         }
-        let w = &self.episode_params.reward;
-        let z_ref = self.pattern.target_xyz_m(ep.target)[2];
+        let w = &params.reward;
+        let z_ref = pattern.target_xyz_m(ep.target)[2];
         acc.altitude_error_m_s += (pos[2] - z_ref).abs().min(MAX_ALTITUDE_ERROR_M) * dt;
         acc.tension_n_s += sim.tether().tension_n.clamp(0.0, MAX_TENSION_N) * dt;
         let free_m = sim.ground_station().free_length_m();
-        let excess_m = (free_m - self.pattern.centre_distance_m()).clamp(0.0, MAX_EXCESS_LINE_M);
+        let excess_m = (free_m - pattern.centre_distance_m()).clamp(0.0, MAX_EXCESS_LINE_M);
         acc.excess_line_m_s += excess_m * dt;
         acc.bank_excess_rad_s += (truth.roll_rad.abs() - w.bank_threshold_rad).max(0.0) * dt;
         ep.twist.push(truth.yaw_rad);
@@ -414,7 +416,7 @@ impl TaskEnv {
         acc.twist_excess_turn_s +=
             (twist_abs - w.twist_free_turns).clamp(0.0, MAX_EXCESS_TWIST_TURNS) * dt;
         if ep.recorder.is_some() {
-            let record = Record::capture(sim, &self.guidance(ep));
+            let record = Record::capture(sim, &Self::guidance(pattern, ep));
             if let Some(rec) = ep.recorder.as_mut() {
                 rec.push(&record);
             }
@@ -429,7 +431,7 @@ impl TaskEnv {
         }
         let stalled = contact == Contact::Flying && sim.plant().stalled();
         ep.stalled_s = if stalled { ep.stalled_s + dt } else { 0.0 };
-        let env = &self.episode_params.envelope;
+        let env = &params.envelope;
         // The stall's duration counts this tick: a single stalled sample lasts dt.
         if stalled && ep.stalled_s >= env.max_stall_s.max(dt) - 1e-9 {
             return Some(TerminationCause::Stall);
@@ -451,8 +453,8 @@ impl TaskEnv {
         None
     }
 
-    fn guidance(&self, ep: &Episode) -> Guidance {
-        let t = self.pattern.target_xyz_m(ep.target);
+    fn guidance(pattern: &Pattern, ep: &Episode) -> Guidance {
+        let t = pattern.target_xyz_m(ep.target);
         let [x, y, _] = ep.system.sim().true_measurements().position_xyz_m;
         Guidance {
             refs: ep.refs.unwrap_or(References {

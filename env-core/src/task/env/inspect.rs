@@ -108,6 +108,9 @@ impl TaskEnv {
     /// position) and its altitude, the task's phase and target.
     pub fn telemetry(&self) -> Option<Record> {
         let ep = self.episode.as_ref()?;
-        Some(Record::capture(ep.system.sim(), &self.guidance(ep)))
+        Some(Record::capture(
+            ep.system.sim(),
+            &Self::guidance(&self.pattern, ep),
+        ))
     }
 }

@@ -55,7 +55,10 @@ impl TaskEnv {
                             Box::new(Recorder::new(&self.episode_params.mission))
                         });
                         rec.clear();
-                        rec.push(&Record::capture(ep.system.sim(), &self.guidance(&ep)));
+                        rec.push(&Record::capture(
+                            ep.system.sim(),
+                            &Self::guidance(&self.pattern, &ep),
+                        ));
                         ep.recorder = Some(rec);
                     }
                     // A take-off that ends in a non-finite state has failed above already.
