@@ -62,6 +62,13 @@ def score(model: str, suite: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
+def _repository_path(path: str) -> str:
+    """``path`` relative to the repository where it lies inside it, else absolute."""
+    resolved = Path(path).resolve()
+    root = Path(__file__).resolve().parents[1]
+    return str(resolved.relative_to(root)) if resolved.is_relative_to(root) else str(resolved)
+
+
 def rank_key(row: dict[str, Any]) -> tuple[float, float]:
     rms = row["altitude_rms_error_m"]
     return (-row["success_rate"], rms if rms is not None else float("inf"))
@@ -101,13 +108,9 @@ def main(argv: list[str] | None = None) -> int:
                 "episodes_per_scenario": SELECTION_EPISODES,
             },
             "protocol": bm.protocol_version(),
-            "best": best["model"],
-            "runs": rows,
+            "best": _repository_path(best["model"]),
+            "runs": [{**row, "model": _repository_path(row["model"])} for row in rows],
         }
-        root = Path(__file__).resolve().parents[1]
-        for row in record["runs"]:
-            row["model"] = str(Path(row["model"]).resolve().relative_to(root))
-        record["best"] = str(Path(best["model"]).resolve().relative_to(root))
         Path(f"{prefix}_selection.json").write_text(json.dumps(record, indent=2) + "\n")
     return 0
 
