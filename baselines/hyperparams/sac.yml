@@ -1,6 +1,6 @@
 # Stable-Baselines3 SAC on tetherfly, in rl-baselines3-zoo's format (see ppo.yml for the keys
-# and the native batch). Not tuned: no SAC model has been trained with these to convergence
-# (baselines/models/README.md).
+# and the native batch). Not tuned: two seeds of 150 000 steps (11-13 minutes each) flew 18 % of
+# the paper suite, mostly circling into the twist limit (baselines/models/README.md).
 tetherfly/FigureEight-v1:
   n_envs: 4
   n_timesteps: !!float 2e5
