@@ -239,8 +239,15 @@ class TetherflyGymVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         if not mask.any():
             return {}
         core = self._core
+        # Most steps have no autoreset: the masked selects are then plain copies (a few us of
+        # the vector path's share over the core, docs/performance.md).
+        every = bool(mask.all())
+
+        def chosen(values: np.ndarray) -> np.ndarray:
+            return values.copy() if every else np.where(mask, values, 0)
+
         # One fresh (terms, N) array per step; each term is a contiguous row of it.
-        values = np.where(mask, core.reward_terms.T, 0.0)
+        values = chosen(core.reward_terms.T)
         terms: dict[str, Any] = {}
         for k, name in enumerate(_core.REWARD_TERM_NAMES):
             terms[name] = values[k]
@@ -249,22 +256,25 @@ class TetherflyGymVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         codes = core.termination
         hit = mask & (codes >= 0)
         causes[hit] = _CAUSES[codes[hit]]
-        phases = np.full(self.num_envs, None, dtype=object)
-        phases[mask] = _PHASES[core.phase[mask]]
+        if every:
+            phases = _PHASES[core.phase]
+        else:
+            phases = np.full(self.num_envs, None, dtype=object)
+            phases[mask] = _PHASES[core.phase[mask]]
         return {
             "reward_terms": terms,
             "_reward_terms": mask.copy(),
             "termination": causes,
             "_termination": mask.copy(),
-            "t_s": np.where(mask, core.t_s, 0.0),
+            "t_s": chosen(core.t_s),
             "_t_s": mask.copy(),
-            "twist_turns": np.where(mask, core.twist_turns, 0.0),
+            "twist_turns": chosen(core.twist_turns),
             "_twist_turns": mask.copy(),
             "phase": phases,
             "_phase": mask.copy(),
-            "active_target": np.where(mask, core.active_target.astype(np.int64), 0),
+            "active_target": chosen(core.active_target.astype(np.int64)),
             "_active_target": mask.copy(),
-            "active_zone": np.where(mask, core.active_zone.astype(np.int64), 0),
+            "active_zone": chosen(core.active_zone.astype(np.int64)),
             "_active_zone": mask.copy(),
         }
 
