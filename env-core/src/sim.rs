@@ -373,14 +373,15 @@ impl Simulation {
             };
             (Vec3::zeros(), rubbing)
         };
-        if self.landing.is_some() && flying {
-            // The landing link: the aircraft's distance from the pulley and its rate.
-            let rel_v = self.plant.velocity_ned_m_s()
-                - self.launcher.rail_dir_ned() * self.gs.slide_speed_m_s();
-            let rate = rel_v.dot(&tether.direction_ned);
-            self.gs.set_landing_link(Some((tether.distance_m, rate)));
-        } else {
-            self.gs.set_landing_link(None);
+        if self.landing.is_some() {
+            // The landing link: the aircraft's distance from the pulley and its rate, while it
+            // flies (before the landing order the station never has one).
+            let link = flying.then(|| {
+                let rel_v = self.plant.velocity_ned_m_s()
+                    - self.launcher.rail_dir_ned() * self.gs.slide_speed_m_s();
+                (tether.distance_m, rel_v.dot(&tether.direction_ned))
+            });
+            self.gs.set_landing_link(link);
         }
         let accel = self
             .gs
