@@ -205,6 +205,7 @@ fn episode_dict<'py>(py: Python<'py>, e: &EpisodeSummary) -> PyResult<Bound<'py,
     d.set_item("start_s", e.start_s)?;
     d.set_item("end_s", e.end_s)?;
     d.set_item("metrics", to_py(py, &e.metrics)?)?;
+    d.set_item("landing", to_py(py, &e.landing)?)?;
     Ok(d)
 }
 
@@ -341,7 +342,7 @@ impl BatchEnv {
 
     /// The reference policy of this task for observations float32 (m, obs_dim), on the batch's
     /// thread pool; as `ReferencePolicy.predict`: (actions float32 (m, action width), state
-    /// float64 (m, 3)).
+    /// float64 (m, POLICY_STATE_DIM)).
     #[pyo3(signature = (obs, state=None, episode_start=None))]
     fn predict_reference<'py>(
         &self,

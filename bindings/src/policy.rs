@@ -4,10 +4,9 @@
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use tetherfly_core::controller::HighLevelState;
 use tetherfly_core::task::{
-    POLICY_STATE_DIM, ReferencePolicy as CoreReferencePolicy, TaskParams, decode_state,
-    encode_state,
+    POLICY_STATE_DIM, PolicyState, ReferencePolicy as CoreReferencePolicy, TaskParams,
+    decode_state, encode_state,
 };
 
 use crate::convert::{parse_json, py_shape};
@@ -42,8 +41,8 @@ impl ReferencePolicy {
         self.inner.action_dim()
     }
 
-    /// (actions float32 (N, action_dim), state float64 (N, 3)) for observations float32
-    /// (N, obs_dim).
+    /// (actions float32 (N, action_dim), state float64 (N, POLICY_STATE_DIM)) for observations
+    /// float32 (N, obs_dim).
     #[pyo3(signature = (obs, state=None, episode_start=None))]
     fn predict<'py>(
         &self,
@@ -74,7 +73,7 @@ pub(crate) fn predict_with<'py>(
     obs: PyReadonlyArrayDyn<'py, f32>,
     state: Option<PyReadonlyArrayDyn<'py, f64>>,
     episode_start: Option<PyReadonlyArrayDyn<'py, bool>>,
-    run: impl FnOnce(&[f32], &mut [HighLevelState], &[bool], &mut [f32]) -> PyResult<()> + Send,
+    run: impl FnOnce(&[f32], &mut [PolicyState], &[bool], &mut [f32]) -> PyResult<()> + Send,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let shape = obs.shape().to_vec();
     if shape.len() != 2 || shape[1] != dim {
@@ -86,7 +85,7 @@ pub(crate) fn predict_with<'py>(
     let n = shape[0];
     let obs_v: Vec<f32> = obs.as_array().iter().copied().collect();
     let (mut states, mut starts) = match &state {
-        None => (vec![HighLevelState::default(); n], vec![true; n]),
+        None => (vec![PolicyState::default(); n], vec![true; n]),
         Some(s) => {
             if s.shape() != [n, POLICY_STATE_DIM] {
                 return Err(PyValueError::new_err(format!(
@@ -97,7 +96,11 @@ pub(crate) fn predict_with<'py>(
             let flat: Vec<f64> = s.as_array().iter().copied().collect();
             let states = flat
                 .chunks_exact(POLICY_STATE_DIM)
-                .map(|c| decode_state(&[c[0], c[1], c[2]]))
+                .map(|c| {
+                    let mut code = [0.0; POLICY_STATE_DIM];
+                    code.copy_from_slice(c);
+                    decode_state(&code)
+                })
                 .collect::<Result<Vec<_>, _>>()
                 .map_err(task_err)?;
             (states, vec![false; n])

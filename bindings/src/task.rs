@@ -10,9 +10,9 @@ use tetherfly_core::controller::{Phase, Target};
 use tetherfly_core::sensors::SensorParams;
 use tetherfly_core::sim::PlantKind;
 use tetherfly_core::task::{
-    self, ActionMode, EPISODE_OPTION_KEYS, MISSION_OPTION_KEYS, ObservationLayout,
-    POLICY_STATE_DIM, REWARD_TERM_NAMES, TASK_IDS, TASK_OPTION_KEYS, TaskEnv as CoreTaskEnv,
-    TaskEnvSnapshot, TaskParams, TaskSpec, TerminationCause,
+    self, ActionMode, EPISODE_OPTION_KEYS, LANDING_METRIC_NAMES, MISSION_OPTION_KEYS,
+    ObservationLayout, POLICY_STATE_DIM, REWARD_TERM_NAMES, TASK_IDS, TASK_OPTION_KEYS,
+    TaskEnv as CoreTaskEnv, TaskEnvSnapshot, TaskParams, TaskSpec, TerminationCause,
 };
 use tetherfly_core::telemetry::RENDER_SIGNALS;
 use tetherfly_core::tether::TetherParams;
@@ -275,6 +275,14 @@ impl TaskEnv {
         info.set_item("twist_turns", out.twist_turns)?;
         // Deprecated: the observation's sign code of the active target (+1 p^I, -1 p^II).
         info.set_item("active_zone", out.active_target.sign() as i8)?;
+        // The landing tasks' figures at the episode's end (the core's, from its landing report).
+        if out.terminated || out.truncated {
+            let env = self.env()?;
+            if let Some(m) = env.landing_metrics() {
+                info.set_item("is_success", m.landed == Some(1.0))?;
+                info.set_item("landing", to_py(py, &m)?)?;
+            }
+        }
         (obs, out.reward, out.terminated, out.truncated, info).into_pyobject(py)
     }
 
@@ -441,6 +449,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("WIND_PRESETS", PRESET_NAMES.to_vec())?;
     m.add("SENSOR_PRESETS", SensorParams::PRESET_NAMES.to_vec())?;
     m.add("POLICY_STATE_DIM", POLICY_STATE_DIM)?;
+    m.add("LANDING_METRIC_NAMES", LANDING_METRIC_NAMES.to_vec())?;
     let steps = PyDict::new(py);
     for id in TASK_IDS {
         let p = TaskParams::for_id(id).map_err(|e| param_err(&e))?;

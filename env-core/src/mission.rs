@@ -190,10 +190,23 @@ impl ClosedLoop {
 
     /// One controller sample: measure, compute, hold for `CONTROL_PERIOD_S`.
     pub fn sample(&mut self) -> Result<(), Error> {
+        let (_, inputs) = self.decide();
+        self.hold(inputs)
+    }
+
+    /// The first half of [`Self::sample`]: measure and compute (the controller's state
+    /// advances), without holding: a caller may hand the system over at this sample instead
+    /// (the landing task's reset at the landing order).
+    pub fn decide(&mut self) -> (OnboardMeasurements, ControlInputs) {
         let meas = self.system.measure();
         let (inputs, out) = self.controller.update(&meas, CONTROL_PERIOD_S);
         self.note_phase(&out);
         self.last_output = Some(out);
+        (meas, inputs)
+    }
+
+    /// The second half of [`Self::sample`]: holds `inputs` for `CONTROL_PERIOD_S`.
+    pub fn hold(&mut self, inputs: ControlInputs) -> Result<(), Error> {
         self.system.hold(inputs)?;
         self.events.plant = *self.sim().events();
         Ok(())

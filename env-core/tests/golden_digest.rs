@@ -17,11 +17,11 @@
 
 use rand::Rng;
 use tetherfly_core::MODEL_VERSION;
-use tetherfly_core::controller::HighLevelState;
 use tetherfly_core::mission::{MissionParams, run_mission};
 use tetherfly_core::rng::sim_rng;
 use tetherfly_core::sensors::SensorParams;
 use tetherfly_core::sim::PlantKind;
+use tetherfly_core::task::PolicyState;
 use tetherfly_core::task::{
     FIGURE_EIGHT_ID, ReferencePolicy, TAKEOFF_FIGURE_EIGHT_ID, TaskEnv, task_config,
 };
@@ -130,7 +130,7 @@ fn task_digest(id: &str, options: &str, env_seed: u64, steps: usize) -> u64 {
     let guidance = options.contains("guidance");
     let mut h = Fnv::new();
     let mut rng = sim_rng(env_seed ^ 0x5eed);
-    let mut state = [HighLevelState::default()];
+    let mut state = [PolicyState::default()];
     let mut start = true;
     env.reset(None).unwrap();
     for _ in 0..steps {
@@ -147,7 +147,11 @@ fn task_digest(id: &str, options: &str, env_seed: u64, steps: usize) -> u64 {
         start = false;
         let out = env.step(&action).unwrap();
         h.f64(out.reward);
-        h.all(&out.terms.as_array());
+        // The figure-of-eight tasks' terms: the landing tasks' two appended terms are zero
+        // here (asserted), and hashing them would move the digest without a number moving.
+        let terms = out.terms.as_array();
+        assert!(out.terms.cross_track == 0.0 && out.terms.landing == 0.0);
+        h.all(&terms[..8]);
         h.f64(out.t_s);
         h.bytes(&[
             u8::from(out.terminated),

@@ -7,10 +7,10 @@ mod task_support;
 
 use rand::Rng;
 use tetherfly_core::batch::{AutoresetMode, BatchBuffers, BatchEnv, BatchOptions};
-use tetherfly_core::controller::HighLevelState;
 use tetherfly_core::metrics::FlightMetrics;
 use tetherfly_core::mission::run_mission;
 use tetherfly_core::rng::sim_rng;
+use tetherfly_core::task::PolicyState;
 use tetherfly_core::task::{FIGURE_EIGHT_ID, TaskEnv, TaskParams, TerminationCause, task_config};
 
 /// One reference-policy episode of a recording env: its metrics, steps, return and whether it
@@ -104,7 +104,7 @@ fn the_batch_logs_each_ended_episode_as_a_single_env_records_it() {
     let (mut b, mut buf) = recording_batch(&p, 3, BatchOptions::default());
     b.reset_with_seeds(&seeds.map(Some), None, &mut buf.obs)
         .unwrap();
-    let mut state = vec![HighLevelState::default(); 3];
+    let mut state = vec![PolicyState::default(); 3];
     let mut start = vec![true; 3];
     let mut actions = vec![0.0f32; 9];
     for _ in 0..p.max_episode_steps() {

@@ -7,8 +7,8 @@
 
 mod task_support;
 
-use tetherfly_core::controller::HighLevelState;
 use tetherfly_core::mission::run_mission;
+use tetherfly_core::task::PolicyState;
 use tetherfly_core::task::{
     FIGURE_EIGHT_ID, OBS_DIM_ONBOARD, ReferencePolicy, TaskEnv, TaskParams, task_config,
 };
@@ -118,7 +118,7 @@ fn reference_policy_reads_only_the_observation() {
     // Batch predict = a loop of act().
     let n = 4;
     let obs: Vec<f32> = (0..n).flat_map(|_| env.observation().to_vec()).collect();
-    let mut states = vec![HighLevelState::default(); n];
+    let mut states = vec![PolicyState::default(); n];
     let starts = vec![true; n];
     let mut actions = vec![0.0f32; n * 3];
     policy

@@ -4,7 +4,7 @@
 //! accumulated as the batch steps, so that no caller polls the state every step.
 
 use crate::metrics::FlightMetrics;
-use crate::task::TerminationCause;
+use crate::task::{LandingMetrics, TerminationCause};
 
 /// One ended episode of a sub-env.
 #[derive(Debug, Clone, PartialEq)]
@@ -28,11 +28,17 @@ pub struct EpisodeSummary {
     pub start_s: f64,
     pub end_s: f64,
     pub metrics: FlightMetrics,
+    /// The landing tasks' figures ([`crate::task::TaskEnv::landing_metrics`]).
+    pub landing: Option<LandingMetrics>,
 }
 
 impl EpisodeSummary {
-    /// The benchmark's success: the episode ran to its time limit without terminating.
+    /// The benchmark's success: the episode ran to its time limit without terminating; in a
+    /// landing task, it landed.
     pub fn success(&self) -> bool {
-        !self.terminated
+        match &self.landing {
+            Some(l) => l.landed == Some(1.0),
+            None => !self.terminated,
+        }
     }
 }

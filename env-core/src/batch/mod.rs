@@ -42,8 +42,8 @@ pub use episodes::EpisodeSummary;
 pub use outputs::{BATCH_OUTPUTS, BatchBuffers, BatchOut, NUM_REWARD_TERMS, OutputSpec, Width};
 pub use pool::{CALLER_SPIN_S, WorkerPool};
 
-use crate::controller::HighLevelState;
 use crate::error::ParamError;
+use crate::task::PolicyState;
 use crate::task::{
     ActionValue, MAX_ACTION_DIM, ReferencePolicy, TaskEnv, TaskEnvSnapshot, TaskError, TaskParams,
     check_action,
@@ -526,7 +526,7 @@ impl BatchEnv {
     pub fn predict_reference(
         &mut self,
         obs: &[f32],
-        states: &mut [HighLevelState],
+        states: &mut [PolicyState],
         episode_start: Option<&[bool]>,
         actions: &mut [f32],
     ) -> Result<(), BatchError> {
@@ -562,4 +562,4 @@ type StepItem<'a> = (
     ((&'a mut Slot, &'a [f32]), (&'a mut [f32], &'a mut [f32])),
 );
 /// What one observation's part of a policy call gets: (index, ((obs, state), action)).
-type PolicyItem<'a> = (usize, ((&'a [f32], &'a mut HighLevelState), &'a mut [f32]));
+type PolicyItem<'a> = (usize, ((&'a [f32], &'a mut PolicyState), &'a mut [f32]));

@@ -81,6 +81,7 @@ impl Slot {
                 start_s: self.env.episode_start_s().unwrap_or_default(),
                 end_s: out.t_s,
                 metrics,
+                landing: self.env.landing_metrics(),
             });
         }
     }

@@ -14,7 +14,7 @@ use std::time::Instant;
 use thiserror::Error;
 
 use crate::batch::{AutoresetMode, BatchBuffers, BatchEnv, BatchError, BatchOptions};
-use crate::controller::HighLevelState;
+use crate::task::PolicyState;
 use crate::task::{ACTION_DIM, ReferencePolicy, TaskEnv, TaskError, TaskParams};
 
 /// Repetitions of each timed reset and of its plant reference (the fastest counts).
@@ -324,7 +324,7 @@ fn batch_rates(
         batch.reset(Some(0), None, &mut buf.obs)?;
         // The first call starts every sub-env's policy memory (the batch overwrites the flags).
         buf.autoreset.fill(true);
-        runs.push((batch, buf, vec![HighLevelState::default(); n]));
+        runs.push((batch, buf, vec![PolicyState::default(); n]));
     }
     let calls = (opts.env_steps_per_round / n).max(1);
     let mut steps_per_s = Vec::with_capacity(opts.rounds);

@@ -63,6 +63,21 @@ pub struct LandingOutput {
     pub across_m: f64,
 }
 
+/// The landing high level's memory between samples ([`LandingGuidance::state`]): what a
+/// policy that runs the guidance on an observation carries per environment, like
+/// [`super::HighLevelState`] for the paper's controller.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LandingGuidanceState {
+    pub phase: Phase,
+    pub captured: bool,
+    pub lateral_integral_m_s: f64,
+    pub vertical_integral_m_s: Option<f64>,
+    pub last_pitch_ref_rad: f64,
+    /// +1 right of the axis, -1 left.
+    pub side: f64,
+    pub path_integral_rad: f64,
+}
+
 /// The landing high level.
 #[derive(Debug, Clone)]
 pub struct LandingGuidance {
@@ -114,6 +129,30 @@ impl LandingGuidance {
 
     pub fn phase(&self) -> Phase {
         self.phase
+    }
+
+    /// The memory between samples.
+    pub fn state(&self) -> LandingGuidanceState {
+        LandingGuidanceState {
+            phase: self.phase,
+            captured: self.captured,
+            lateral_integral_m_s: self.lateral_integral_m_s,
+            vertical_integral_m_s: self.vertical_integral_m_s,
+            last_pitch_ref_rad: self.last_pitch_ref_rad,
+            side: self.side,
+            path_integral_rad: self.path_integral_rad,
+        }
+    }
+
+    /// Restores the memory of [`Self::state`].
+    pub fn set_state(&mut self, s: LandingGuidanceState) {
+        self.phase = s.phase;
+        self.captured = s.captured;
+        self.lateral_integral_m_s = s.lateral_integral_m_s;
+        self.vertical_integral_m_s = s.vertical_integral_m_s;
+        self.last_pitch_ref_rad = s.last_pitch_ref_rad;
+        self.side = s.side;
+        self.path_integral_rad = s.path_integral_rad;
     }
 
     /// Starts the landing from the aircraft at `meas`: the outbound leg on its side of the axis.

@@ -196,6 +196,11 @@ impl Deck {
         &self.params
     }
 
+    /// The horizontal unit vector across the rails, to the right of their direction (NED).
+    pub fn across_ned(&self) -> Vec3 {
+        self.across_ned
+    }
+
     /// The deck's height above ground (m).
     pub fn height_m(&self) -> f64 {
         -self.deck_z_ned_m

@@ -37,6 +37,17 @@ pub const UNLATCHED_REST_S: f64 = 2.0;
 /// Slide speed below which the latched slide counts as at rest (m/s).
 pub const AT_REST_M_S: f64 = 0.05;
 
+/// The landing order's rule: at a switch from p^II to p^I (eq. 29; `before`, `after`: the
+/// active target before and after the sample) at or after `order_after_s` (s; `t_s` now).
+pub fn landing_order_due(
+    before: Option<Target>,
+    after: Option<Target>,
+    t_s: f64,
+    order_after_s: f64,
+) -> bool {
+    before == Some(Target::P2) && after == Some(Target::P1) && t_s >= order_after_s
+}
+
 /// A mission with a landing.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -254,9 +265,8 @@ impl Cycle {
             let (inputs, out) = self.paper.update(&meas, CONTROL_PERIOD_S);
             self.note_phase(out.phase);
             self.last = Guidance::from(&out);
-            let switched_to_p1 =
-                before == Some(Target::P2) && out.active_target == Some(Target::P1);
-            if switched_to_p1 && self.sim().time_s() >= self.order_after_s {
+            let t = self.sim().time_s();
+            if landing_order_due(before, out.active_target, t, self.order_after_s) {
                 self.order_landing(&meas);
                 self.landing_inputs(&meas)
             } else {

@@ -6,8 +6,11 @@ use rand::SeedableRng;
 use serde_json::Value;
 
 use super::action::{ActionValue, Command, action_dim, check_action, reel_speed_of_action};
-use super::observation::{MAX_OBS_DIM, ObservationLayout, StationLink, obs_dim, write_observation};
-use super::params::TaskParams;
+use super::landing::LandingEpisode;
+use super::observation::{
+    ExtraSignals, MAX_OBS_DIM, ObservationLayout, StationLink, obs_dim, write_observation,
+};
+use super::params::{TaskKind, TaskParams};
 use super::reward::{
     MAX_ALTITUDE_ERROR_M, MAX_EXCESS_LINE_M, MAX_EXCESS_TWIST_TURNS, MAX_PROGRESS_SPEED_M_S,
     MAX_TENSION_N, RewardAccumulator, RewardTerms,
@@ -16,11 +19,12 @@ use super::{TaskError, TerminationCause};
 use crate::controller::{
     CONTROL_PERIOD_S, LowLevelController, Pattern, Phase, ReferenceController, References, Target,
 };
+use crate::landing::{LandingOutcome, landing_order_due};
 use crate::measurements::OnboardMeasurements;
 use crate::metrics::{Recorder, TwistCounter};
 use crate::mission::{MissionEvents, SampledSystem};
 use crate::rng::SimRng;
-use crate::sim::{Contact, SimTemplate};
+use crate::sim::{Contact, SimTemplate, Simulation};
 use crate::telemetry::{Guidance, Record};
 use crate::wind::WindParams;
 
@@ -42,6 +46,9 @@ pub struct StepOutcome {
     /// True when the episode reached its length without terminating.
     pub truncated: bool,
     pub termination: Option<TerminationCause>,
+    /// The landing tasks: the landing's outcome once decided (on the step that ends the
+    /// episode with it: landed, or the hard or missed landing of `termination`).
+    pub landing: Option<LandingOutcome>,
     /// Simulated time (s) since the system stood on the slide.
     pub t_s: f64,
     /// The task's phase (see [`TaskEnv::phase`]).
@@ -87,6 +94,8 @@ struct Episode {
     sim_seed: u64,
     /// What replays the episode bitwise (a serialised snapshot's episode).
     log: EpisodeLog,
+    /// The landing tasks' cradle frame and verdict (boxed: the episode stays small).
+    landing: Option<Box<LandingEpisode>>,
 }
 
 /// One environment: owns its simulation, its episode RNG and its seed sequence.
@@ -212,7 +221,7 @@ impl TaskEnv {
         let ground = params
             .observe_ground_station
             .then(|| sim.ground_measurements());
-        let link = params.coordinated.then(|| {
+        let link = ObservationLayout::of(params).has_link().then(|| {
             let gs = sim.ground_station();
             StationLink {
                 tension_n: sim.tether().tension_n,
@@ -220,14 +229,18 @@ impl TaskEnv {
                 slide_speed_m_s: gs.slide_speed_m_s(),
             }
         });
+        let cradle = ep.landing.as_ref().map(|l| l.frame.signals(sim, &ep.meas));
         write_observation(
             obs,
             &ep.meas,
             pattern.targets_xyz_m(),
             ep.target,
             ep.twist.turns(),
-            ground.as_ref(),
-            link.as_ref(),
+            &ExtraSignals {
+                ground: ground.as_ref(),
+                link: link.as_ref(),
+                cradle: cradle.as_ref(),
+            },
         )
     }
 
@@ -295,7 +308,7 @@ impl TaskEnv {
         let mut cause = None;
         for _ in 0..ticks {
             cause = Self::tick(params, pattern, ep, &command, &mut acc);
-            if cause.is_some() {
+            if cause.is_some() || acc.landed {
                 break;
             }
         }
@@ -306,10 +319,10 @@ impl TaskEnv {
         if !Self::write_obs(&mut obs[..*dim], params, pattern, ep) {
             cause.get_or_insert(TerminationCause::Numerical);
         }
-        let terminated = cause.is_some();
+        let terminated = cause.is_some() || acc.landed;
         let truncated = !terminated && ep.steps >= max_steps;
         ep.done = terminated || truncated;
-        let terms = acc.terms(&params.reward, terminated);
+        let terms = acc.terms(&params.reward, cause.is_some());
         ep.episode_return += terms.total();
         Ok(StepOutcome {
             reward: terms.total(),
@@ -317,6 +330,11 @@ impl TaskEnv {
             terminated,
             truncated,
             termination: cause,
+            landing: ep
+                .landing
+                .as_ref()
+                .and_then(|l| l.judge.outcome())
+                .filter(|_| terminated),
             t_s: ep.system.sim().time_s(),
             phase: ep.phase,
             active_target: ep.target,
@@ -376,19 +394,39 @@ impl TaskEnv {
             Phase::Transition | Phase::FigureEight => {
                 target = pattern.switched(target, pos);
             }
-            // The figure-of-eight tasks never land.
+            // The landing's phase is the task's: from the order to the touchdown, then on the
+            // deck (the agent's own phases are not the task's).
             Phase::LandingOutbound
             | Phase::LandingApproach
             | Phase::LandingFinal
             | Phase::LandingFlare
             | Phase::LandingRollout => {}
         }
-        // Progress toward the target that was active during this tick, then the switch. Each
-        // integrand is clipped to what a flight can produce (reward.rs: bounded by construction).
-        let d = pattern.horizontal_distance_m(ep.target, pos);
+        let order = params.kind == TaskKind::TakeoffFlyLand
+            && landing_order_due(
+                Some(ep.target),
+                Some(target),
+                t,
+                params.landing.order_after_s,
+            );
         let max_progress = MAX_PROGRESS_SPEED_M_S * CONTROL_PERIOD_S;
-        acc.progress_m += (ep.target_distance_m - d).clamp(-max_progress, max_progress);
-        ep.target_distance_m = d;
+        let landing = ep.landing.as_deref_mut().filter(|_| ep.phase.is_landing());
+        if let Some(l) = landing {
+            let at = l.frame.signals(sim, &truth);
+            l.accumulate(&at, max_progress, acc);
+            if at_touchdown(sim) {
+                ep.phase = Phase::LandingRollout;
+            }
+        } else {
+            // Progress toward the target that was active during this tick, then the switch.
+            // Each integrand is clipped to what a flight can produce (reward.rs: bounded by
+            // construction).
+            let d = pattern.horizontal_distance_m(ep.target, pos);
+            acc.progress_m += (ep.target_distance_m - d).clamp(-max_progress, max_progress);
+            ep.target_distance_m = d;
+            let z_ref = pattern.target_xyz_m(target)[2];
+            acc.altitude_error_m_s += (pos[2] - z_ref).abs().min(MAX_ALTITUDE_ERROR_M) * dt;
+        }
         if target != ep.target {
             if was_pattern {
                 acc.switches += 1;
@@ -404,8 +442,6 @@ impl TaskEnv {
             ep.target_distance_m = pattern.horizontal_distance_m(target, pos);
         }
         let w = &params.reward;
-        let z_ref = pattern.target_xyz_m(ep.target)[2];
-        acc.altitude_error_m_s += (pos[2] - z_ref).abs().min(MAX_ALTITUDE_ERROR_M) * dt;
         acc.tension_n_s += sim.tether().tension_n.clamp(0.0, MAX_TENSION_N) * dt;
         let free_m = sim.ground_station().free_length_m();
         let excess_m = (free_m - pattern.centre_distance_m()).clamp(0.0, MAX_EXCESS_LINE_M);
@@ -422,21 +458,39 @@ impl TaskEnv {
             }
         }
 
-        // Termination, in order of precedence.
-        if contact == Contact::Crashed {
+        // Termination, in order of precedence; from the order on the landing's verdict first
+        // (a crash is its `ground_contact` miss).
+        let landing = ep.landing.as_deref_mut().filter(|_| ep.phase.is_landing());
+        let on_deck = landing.is_some() && at_touchdown(sim);
+        if let Some(l) = landing {
+            let at = l.frame.signals(sim, &truth);
+            match l.judge.judge(sim, &at) {
+                Some(LandingOutcome::Landed) => {
+                    acc.landed = true;
+                    return None;
+                }
+                Some(LandingOutcome::HardLanding) => return Some(TerminationCause::HardLanding),
+                Some(LandingOutcome::MissedLanding) => {
+                    return Some(TerminationCause::MissedLanding);
+                }
+                None => {}
+            }
+        } else if contact == Contact::Crashed {
             return Some(TerminationCause::Crash);
         }
         if sim.ground_station().tether_out_m() >= mission.sim.tether.max_length_m {
             return Some(TerminationCause::TetherLimit);
         }
-        let stalled = contact == Contact::Flying && sim.plant().stalled();
+        // On the deck the touchdown box, not the flight envelope, judges the aircraft.
+        let flying = contact == Contact::Flying && !on_deck;
+        let stalled = flying && sim.plant().stalled();
         ep.stalled_s = if stalled { ep.stalled_s + dt } else { 0.0 };
         let env = &params.envelope;
         // The stall's duration counts this tick: a single stalled sample lasts dt.
         if stalled && ep.stalled_s >= env.max_stall_s.max(dt) - 1e-9 {
             return Some(TerminationCause::Stall);
         }
-        if contact == Contact::Flying {
+        if flying {
             let dist = pos.iter().map(|c| c * c).sum::<f64>().sqrt();
             if pos[2] > env.max_altitude_m
                 || dist > env.max_distance_m
@@ -449,6 +503,13 @@ impl TaskEnv {
         }
         if twist_abs >= env.max_twist_turns {
             return Some(TerminationCause::TwistLimit);
+        }
+        if order {
+            ep.system.begin_landing();
+            ep.phase = Phase::LandingOutbound;
+            if let Some(l) = ep.landing.as_deref_mut() {
+                l.begin(ep.system.sim(), &truth);
+            }
         }
         None
     }
@@ -468,4 +529,9 @@ impl TaskEnv {
             active_target: Some(ep.target),
         }
     }
+}
+
+/// The landing's first contact with the deck has happened.
+fn at_touchdown(sim: &Simulation) -> bool {
+    sim.landing_events().is_some_and(|e| e.touchdown.is_some())
 }

@@ -21,6 +21,7 @@
 
 mod action;
 mod env;
+mod landing;
 mod observation;
 mod options;
 mod params;
@@ -39,23 +40,29 @@ pub use action::{
 pub use env::{
     EpisodeLog, MAX_RESET_ATTEMPTS, MAX_TAKEOFF_S, StepOutcome, TaskEnv, TaskEnvSnapshot,
 };
+pub use landing::{
+    CradleFrame, CradleSignals, LANDING_METRIC_NAMES, LandingJudge, LandingMetrics,
+    LandingTaskParams,
+};
 pub use observation::{
-    IDX_SLIDE_POSITION, IDX_SLIDE_SPEED, IDX_STATION_TENSION, IDX_TARGET_1, IDX_TARGET_2,
-    IDX_TETHER_LENGTH, IDX_TWIST, IDX_ZONE, MAX_OBS_DIM, MAX_OBSERVED_TWIST_TURNS,
-    OBS_DIM_COORDINATED, OBS_DIM_ONBOARD, OBS_DIM_WITH_GROUND, ObservationLayout, StationLink,
-    link_signals_from_observation, measurements_from_observation, obs_dim, observation_high,
-    observation_low, observation_names,
+    IDX_CRADLE_ALONG, IDX_LANDING_ORDERED, IDX_SLIDE_POSITION, IDX_SLIDE_SPEED,
+    IDX_STATION_TENSION, IDX_TARGET_1, IDX_TARGET_2, IDX_TETHER_LENGTH, IDX_TWIST, IDX_ZONE,
+    MAX_OBS_DIM, MAX_OBSERVED_TWIST_TURNS, OBS_DIM_COORDINATED, OBS_DIM_LANDING, OBS_DIM_ONBOARD,
+    OBS_DIM_WITH_GROUND, ObservationLayout, StationLink, link_signals_from_observation,
+    measurements_from_observation, obs_dim, observation_high, observation_low, observation_names,
 };
 pub use options::{
     EPISODE_OPTION_KEYS, MISSION_OPTION_KEYS, TASK_OPTION_KEYS, episode_config, mission_config,
     task_config,
 };
 pub use params::{
-    ActionMode, COORDINATED_FIGURE_EIGHT_ID, Envelope, FIGURE_EIGHT_ID, GuidanceRanges,
-    ReelSpeedAction, SurfaceRanges, TAKEOFF_FIGURE_EIGHT_ID, TASK_IDS, TaskKind, TaskParams,
-    WindSpec,
+    ActionMode, COORDINATED_FIGURE_EIGHT_ID, Envelope, FIGURE_EIGHT_ID, GuidanceRanges, LANDING_ID,
+    ReelSpeedAction, SurfaceRanges, TAKEOFF_FIGURE_EIGHT_ID, TAKEOFF_FLY_LAND_ID, TASK_IDS,
+    TaskKind, TaskParams, WindSpec,
 };
-pub use policy::{POLICY_STATE_DIM, PolicyAction, ReferencePolicy, decode_state, encode_state};
+pub use policy::{
+    POLICY_STATE_DIM, PolicyAction, PolicyState, ReferencePolicy, decode_state, encode_state,
+};
 pub use reward::{REWARD_TERM_NAMES, RewardParams, RewardTerms};
 pub use spec::{ObservationComponent, TaskSpec};
 
@@ -74,18 +81,25 @@ pub enum TerminationCause {
     Numerical,
     /// The tether twisted `envelope.max_twist_turns` ([`crate::metrics::TwistCounter`]).
     TwistLimit,
+    /// The landing's first contact broke the touchdown box ([`crate::landing::TouchdownBox`]).
+    HardLanding,
+    /// A landing off the deck, a strike on its side, an overrun or a rest unlatched.
+    MissedLanding,
 }
 
 impl TerminationCause {
-    /// Stable names: "crash", "stall", "tether_limit", "envelope", "numerical", "twist_limit"
-    /// (a new cause is appended, so that the codes of the others stay).
-    pub const NAMES: [&'static str; 6] = [
+    /// Stable names: "crash", "stall", "tether_limit", "envelope", "numerical", "twist_limit",
+    /// "hard_landing", "missed_landing" (a new cause is appended, so that the codes of the
+    /// others stay).
+    pub const NAMES: [&'static str; 8] = [
         "crash",
         "stall",
         "tether_limit",
         "envelope",
         "numerical",
         "twist_limit",
+        "hard_landing",
+        "missed_landing",
     ];
 
     /// The code of an optional cause in batch outputs: the index in [`Self::NAMES`], -1 for
@@ -102,6 +116,8 @@ impl TerminationCause {
             Self::Envelope => "envelope",
             Self::Numerical => "numerical",
             Self::TwistLimit => "twist_limit",
+            Self::HardLanding => "hard_landing",
+            Self::MissedLanding => "missed_landing",
         }
     }
 }

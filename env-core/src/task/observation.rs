@@ -24,13 +24,23 @@
 //! | 28 | (coordinated) tether tension at the station | N | [0, 500] |
 //! | 29 | (coordinated) slide travel from its start | m | [-1, 20] |
 //! | 30 | (coordinated) slide speed | m/s | [-30, 30] |
+//! | 31 | (landing) along the rails from the cradle's holding point, + in the rails' direction | m | [-300, 300] |
+//! | 32 | (landing) across the rails' axis, + right of their direction | m | [-300, 300] |
+//! | 33 | (landing) height above the deck | m | [-5, 200] |
+//! | 34 | (landing) velocity relative to the slide, along the rails | m/s | [-60, 60] |
+//! | 35 | (landing) velocity relative to the slide, across the rails | m/s | [-60, 60] |
+//! | 36 | (landing) climb rate | m/s | [-60, 60] |
+//! | 37 | (landing) heading: yaw less the rails' course, wrapped | rad | [-pi, pi] |
+//! | 38 | (landing) landing ordered: 1 from the order on, else 0 | 1 | [0, 1] |
 //!
-//! The layout ([`ObservationLayout`]) is the first 25, 28 or 31 of them: on board only, with
-//! the ground station (`observe_ground_station`), or the coordinated task's (`coordinated`:
-//! everything a link from the ground station would carry).
+//! The layout ([`ObservationLayout`]) is the first 25, 28, 31 or 39 of them: on board only,
+//! with the ground station (`observe_ground_station`), the coordinated task's (`coordinated`:
+//! everything a link from the ground station would carry), or the landing tasks' (the
+//! coordinated one and the aircraft in the cradle's frame, [`super::landing::CradleFrame`]).
 
 use std::f32::consts::{FRAC_PI_2, PI};
 
+use super::landing::CradleSignals;
 use super::params::TaskParams;
 use crate::controller::{LinkSignals, Target};
 use crate::measurements::{GroundMeasurements, OnboardMeasurements};
@@ -41,8 +51,14 @@ pub const OBS_DIM_ONBOARD: usize = 25;
 pub const OBS_DIM_WITH_GROUND: usize = 28;
 /// Components of the coordinated task.
 pub const OBS_DIM_COORDINATED: usize = 31;
+/// Components of the landing tasks.
+pub const OBS_DIM_LANDING: usize = OBS_DIM_COORDINATED + 8;
 /// The largest observation (for fixed buffers).
-pub const MAX_OBS_DIM: usize = OBS_DIM_COORDINATED;
+pub const MAX_OBS_DIM: usize = OBS_DIM_LANDING;
+/// Index of the first landing component (along the rails from the cradle).
+pub const IDX_CRADLE_ALONG: usize = OBS_DIM_COORDINATED;
+/// Index of the landing-ordered flag.
+pub const IDX_LANDING_ORDERED: usize = OBS_DIM_LANDING - 1;
 
 /// Index of the free tether length (with the ground station).
 pub const IDX_TETHER_LENGTH: usize = OBS_DIM_ONBOARD;
@@ -61,18 +77,27 @@ pub enum ObservationLayout {
     Ground,
     /// With the ground station's and the link's: tension at the station, slide travel and speed.
     Coordinated,
+    /// The coordinated layout and the aircraft in the cradle's frame.
+    Landing,
 }
 
 impl ObservationLayout {
     /// The layout of task parameters (`coordinated` wins over `observe_ground_station`).
     pub fn of(params: &TaskParams) -> Self {
-        if params.coordinated {
+        if params.kind.lands() {
+            Self::Landing
+        } else if params.coordinated {
             Self::Coordinated
         } else if params.observe_ground_station {
             Self::Ground
         } else {
             Self::Onboard
         }
+    }
+
+    /// With the link's signals (tension, slide).
+    pub fn has_link(self) -> bool {
+        matches!(self, Self::Coordinated | Self::Landing)
     }
 }
 
@@ -135,6 +160,14 @@ const COMPONENTS: [(&str, &str, f32, f32); MAX_OBS_DIM] = [
     ("station_tension", "N", 0.0, 500.0),
     ("slide_position", "m", -1.0, 20.0),
     ("slide_speed", "m/s", -30.0, 30.0),
+    ("cradle_along", "m", -300.0, 300.0),
+    ("cradle_across", "m", -300.0, 300.0),
+    ("cradle_height", "m", -5.0, 200.0),
+    ("cradle_along_speed", "m/s", -60.0, 60.0),
+    ("cradle_across_speed", "m/s", -60.0, 60.0),
+    ("climb_rate", "m/s", -60.0, 60.0),
+    ("rails_heading", "rad", -PI, PI),
+    ("landing_ordered", "1", 0.0, 1.0),
 ];
 
 /// The observation's size for a layout.
@@ -143,6 +176,7 @@ pub fn obs_dim(layout: ObservationLayout) -> usize {
         ObservationLayout::Onboard => OBS_DIM_ONBOARD,
         ObservationLayout::Ground => OBS_DIM_WITH_GROUND,
         ObservationLayout::Coordinated => OBS_DIM_COORDINATED,
+        ObservationLayout::Landing => OBS_DIM_LANDING,
     }
 }
 
@@ -164,6 +198,14 @@ pub fn observation_high(layout: ObservationLayout) -> Vec<f32> {
     COMPONENTS[..obs_dim(layout)].iter().map(|c| c.3).collect()
 }
 
+/// The signals of the wider layouts, each `None` where the layout has none.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ExtraSignals<'a> {
+    pub ground: Option<&'a GroundMeasurements>,
+    pub link: Option<&'a StationLink>,
+    pub cradle: Option<&'a CradleSignals>,
+}
+
 /// Writes the observation into `out` (length [`obs_dim`]), clipped to the bounds; `twist_turns`
 /// is the episode's [`crate::metrics::TwistCounter::turns`]. A NaN
 /// component becomes 0 (then clipped), an infinite one its bound: no NaN or inf can escape.
@@ -175,9 +217,13 @@ pub fn write_observation(
     targets_xyz_m: &[[f64; 3]; 2],
     active: Target,
     twist_turns: f64,
-    ground: Option<&GroundMeasurements>,
-    link: Option<&StationLink>,
+    extra: &ExtraSignals<'_>,
 ) -> bool {
+    let ExtraSignals {
+        ground,
+        link,
+        cradle,
+    } = *extra;
     let p = meas.position_xyz_m;
     let v = meas.velocity_xyz_m_s;
     let r = meas.euler_rates_rad_s;
@@ -234,6 +280,21 @@ pub fn write_observation(
         put(IDX_STATION_TENSION, l.tension_n);
         put(IDX_SLIDE_POSITION, l.slide_position_m);
         put(IDX_SLIDE_SPEED, l.slide_speed_m_s);
+    }
+    if let Some(c) = cradle {
+        let values = [
+            c.along_m,
+            c.across_m,
+            c.height_m,
+            c.along_speed_m_s,
+            c.across_speed_m_s,
+            c.climb_rate_m_s,
+            c.heading_rad,
+            f64::from(u8::from(c.ordered)),
+        ];
+        for (k, x) in values.into_iter().enumerate() {
+            put(IDX_CRADLE_ALONG + k, x);
+        }
     }
     finite
 }
@@ -304,8 +365,8 @@ mod tests {
 
     #[test]
     fn names_and_bounds_match_the_dimension_and_are_ordered() {
-        use ObservationLayout::{Coordinated, Ground, Onboard};
-        for g in [Onboard, Ground, Coordinated] {
+        use ObservationLayout::{Coordinated, Ground, Landing, Onboard};
+        for g in [Onboard, Ground, Coordinated, Landing] {
             let (n, lo, hi) = (
                 observation_names(g),
                 observation_low(g),
@@ -319,7 +380,7 @@ mod tests {
                     .all(|(l, h)| l.is_finite() && h.is_finite() && l < h)
             );
         }
-        let names: Vec<_> = observation_names(Coordinated).iter().map(|c| c.0).collect();
+        let names: Vec<_> = observation_names(Landing).iter().map(|c| c.0).collect();
         let mut dedup = names.clone();
         dedup.sort_unstable();
         dedup.dedup();
@@ -330,6 +391,12 @@ mod tests {
         assert_eq!(names[IDX_TETHER_LENGTH], "tether_length");
         assert_eq!(names[IDX_STATION_TENSION], "station_tension");
         assert_eq!(names[IDX_SLIDE_SPEED], "slide_speed");
+        assert_eq!(names[IDX_CRADLE_ALONG], "cradle_along");
+        assert_eq!(names[IDX_LANDING_ORDERED], "landing_ordered");
+        assert_eq!(
+            observation_names(Coordinated)[..],
+            observation_names(Landing)[..OBS_DIM_COORDINATED]
+        );
         // Each layout extends the one before.
         assert_eq!(
             observation_names(Ground)[..],
@@ -345,7 +412,14 @@ mod tests {
             ..Default::default()
         };
         let mut out = [0.0f32; MAX_OBS_DIM];
-        let finite = write_observation(&mut out, &meas, &TARGETS, Target::P2, 12.5, None, None);
+        let finite = write_observation(
+            &mut out,
+            &meas,
+            &TARGETS,
+            Target::P2,
+            12.5,
+            &ExtraSignals::default(),
+        );
         assert!(!finite);
         let (lo, hi) = (
             observation_low(ObservationLayout::Onboard),
@@ -384,8 +458,7 @@ mod tests {
             &TARGETS,
             Target::P1,
             -1.25,
-            None,
-            None
+            &ExtraSignals::default(),
         ));
         assert_eq!(out[IDX_TWIST], -1.25);
         let (back, zone) = measurements_from_observation(&out, &TARGETS);

@@ -13,7 +13,7 @@ use crate::sim::PlantKind;
 use crate::wind::{PRESET_NAMES, WindParams};
 
 /// The keyword options of the environments.
-pub const TASK_OPTION_KEYS: [&str; 13] = [
+pub const TASK_OPTION_KEYS: [&str; 14] = [
     "action_mode",
     "plant",
     "wind",
@@ -27,6 +27,7 @@ pub const TASK_OPTION_KEYS: [&str; 13] = [
     "params",
     "reward",
     "envelope",
+    "landing",
 ];
 
 /// The keyword options of `simulate()`: `sim` and `controller` are deep overrides of the
@@ -237,6 +238,9 @@ fn apply_task_options(p: &mut TaskParams, opts: &Map<String, Value>) -> Result<(
     if let Some(v) = opts.get("envelope") {
         p.envelope = deep_override::<Envelope>("options.envelope", &p.envelope, v, "Envelope")?;
     }
+    if let Some(v) = opts.get("landing") {
+        p.landing = deep_override("options.landing", &p.landing, v, "LandingTaskParams")?;
+    }
     if let Some(v) = opts.get("coordinated_law") {
         p.coordinated_law = deep_override(
             "options.coordinated_law",
@@ -247,7 +251,7 @@ fn apply_task_options(p: &mut TaskParams, opts: &Map<String, Value>) -> Result<(
     }
     for (key, v) in opts {
         match key.as_str() {
-            "params" | "reward" | "envelope" | "coordinated_law" => {}
+            "params" | "reward" | "envelope" | "coordinated_law" | "landing" => {}
             "action_mode" => {
                 let allowed = format!("one of {:?}", ActionMode::NAMES);
                 p.action_mode = match as_str(key, v, &allowed)? {

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::env::MAX_TAKEOFF_S;
+use super::landing::LandingTaskParams;
 use super::reward::RewardParams;
 use crate::controller::{CONTROL_PERIOD_S, CoordinatedWinchParams, Phase};
 use crate::error::{ParamError, check_range};
@@ -20,11 +21,18 @@ pub const TAKEOFF_FIGURE_EIGHT_ID: &str = "tetherfly/TakeoffFigureEight-v1";
 /// ground station's state in its observation (`coordinated`: issue 17, the paper's "coordinated
 /// control of the aircraft and of the ground station").
 pub const COORDINATED_FIGURE_EIGHT_ID: &str = "tetherfly/CoordinatedFigureEight-v1";
+/// Registered id of the landing from the landing order after the paper's figure-of-eight
+/// (issue 17).
+pub const LANDING_ID: &str = "tetherfly/Landing-v1";
+/// Registered id of the whole cycle: take-off, figure-of-eight, landing (issue 17).
+pub const TAKEOFF_FLY_LAND_ID: &str = "tetherfly/TakeoffFlyLand-v1";
 /// Every registered id, in registration order.
-pub const TASK_IDS: [&str; 3] = [
+pub const TASK_IDS: [&str; 5] = [
     FIGURE_EIGHT_ID,
     TAKEOFF_FIGURE_EIGHT_ID,
     COORDINATED_FIGURE_EIGHT_ID,
+    LANDING_ID,
+    TAKEOFF_FLY_LAND_ID,
 ];
 
 mod ranges;
@@ -46,6 +54,12 @@ pub enum TaskKind {
     FigureEight,
     /// From standstill on the slide; the ground station launches on its own.
     TakeoffFigureEight,
+    /// The reference controller takes off and flies the figure-of-eight until the landing
+    /// order ([`LandingTaskParams::order_after_s`]); the agent lands from there.
+    Landing,
+    /// From standstill on the slide: take-off, figure-of-eight, and after the landing order
+    /// the landing.
+    TakeoffFlyLand,
 }
 
 impl TaskKind {
@@ -54,16 +68,34 @@ impl TaskKind {
     pub fn reset_phase(self) -> Phase {
         match self {
             TaskKind::FigureEight => Phase::Transition,
-            TaskKind::TakeoffFigureEight => Phase::WaitingOnSlide,
+            TaskKind::TakeoffFigureEight | TaskKind::TakeoffFlyLand => Phase::WaitingOnSlide,
+            TaskKind::Landing => Phase::LandingOutbound,
         }
     }
 
+    /// The kinds with a landing.
+    pub fn lands(self) -> bool {
+        matches!(self, TaskKind::Landing | TaskKind::TakeoffFlyLand)
+    }
+
+    /// The kinds whose agent flies the take-off from standstill.
+    pub fn from_standstill(self) -> bool {
+        matches!(
+            self,
+            TaskKind::TakeoffFigureEight | TaskKind::TakeoffFlyLand
+        )
+    }
+
     /// Default episode length (s) of the kind: 120 s of pattern flight, or 150 s from
-    /// standstill (the paper's take-off and climb take about 4 s, the first switch about 15 s).
+    /// standstill (the paper's take-off and climb take about 4 s, the first switch about 15 s);
+    /// 90 s from the landing order (the reference lands in 30-40 s), 180 s for the cycle (the
+    /// cycle's `landing::CycleParams` duration: the order at 60-80 s, then the landing).
     pub fn default_episode_duration_s(self) -> f64 {
         match self {
             TaskKind::FigureEight => 120.0,
             TaskKind::TakeoffFigureEight => 150.0,
+            TaskKind::Landing => 90.0,
+            TaskKind::TakeoffFlyLand => 180.0,
         }
     }
 }
@@ -152,6 +184,8 @@ pub struct TaskParams {
     pub surfaces: SurfaceRanges,
     /// Termination limits.
     pub envelope: Envelope,
+    /// The landing tasks' options (ignored by the others).
+    pub landing: LandingTaskParams,
 }
 
 impl Default for TaskParams {
@@ -180,6 +214,7 @@ impl TaskParams {
             guidance: GuidanceRanges::default(),
             surfaces: SurfaceRanges::default(),
             envelope: Envelope::default(),
+            landing: LandingTaskParams::default(),
         }
     }
 
@@ -192,6 +227,8 @@ impl TaskParams {
                 coordinated: true,
                 ..Self::new(TaskKind::FigureEight)
             }),
+            LANDING_ID => Ok(Self::new(TaskKind::Landing)),
+            TAKEOFF_FLY_LAND_ID => Ok(Self::new(TaskKind::TakeoffFlyLand)),
             other => Err(ParamError::new(
                 "task_id",
                 format!("{other:?}"),
@@ -226,8 +263,9 @@ impl TaskParams {
     /// The mission the episode simulates: `mission` with the task's plant and sensors (the
     /// wind is set per episode); `observe_ground_station` set when `coordinated`.
     pub fn normalized(mut self) -> Self {
-        // The coordinated observation extends the ground station's.
-        self.observe_ground_station |= self.coordinated;
+        // The coordinated observation extends the ground station's; the landing's extends the
+        // coordinated one.
+        self.observe_ground_station |= self.coordinated || self.kind.lands();
         self.mission.sim.plant = self.plant;
         self.mission.sim.sensors = self.sensors.clone();
         self
@@ -342,6 +380,25 @@ impl TaskParams {
         self.surfaces.validate()?;
         self.envelope.validate()?;
         self.coordinated_law.validate("coordinated_law")?;
+        if self.kind.lands() {
+            self.landing.validate(&self.mission.sim)?;
+            if self.coordinated {
+                return Err(ParamError::new(
+                    "coordinated",
+                    "true",
+                    "false with a landing task: the ground station's landing mode drives the \
+                     winch (reel-in) and the slide (the catch)",
+                ));
+            }
+            if self.plant != PlantKind::SixDof {
+                return Err(ParamError::new(
+                    "plant",
+                    format!("{:?}", self.plant.name()),
+                    "\"6dof\" with a landing task: the paper's control-design model has no \
+                     external force but the line's, so it cannot feel the landing deck",
+                ));
+            }
+        }
         if !self.coordinated && self.reel_speed_action != ReelSpeedAction::Commanded {
             return Err(ParamError::new(
                 "reel_speed_action",
@@ -361,7 +418,7 @@ impl TaskParams {
         let launch_s = self.mission.sim.ground_station.launch_time_s;
         let field = "mission.sim.ground_station.launch_time_s";
         match self.kind {
-            TaskKind::FigureEight if launch_s > MAX_TAKEOFF_S - 10.0 => {
+            TaskKind::FigureEight | TaskKind::Landing if launch_s > MAX_TAKEOFF_S - 10.0 => {
                 return Err(ParamError::new(
                     field,
                     launch_s,
@@ -372,7 +429,17 @@ impl TaskParams {
                     ),
                 ));
             }
-            TaskKind::TakeoffFigureEight if launch_s >= self.episode_duration_s => {
+            TaskKind::TakeoffFlyLand if self.landing.order_after_s >= self.episode_duration_s => {
+                return Err(ParamError::derived(
+                    "landing.order_after_s",
+                    self.landing.order_after_s,
+                    "before the end of the episode",
+                    &[("episode_duration_s", self.episode_duration_s)],
+                ));
+            }
+            TaskKind::TakeoffFigureEight | TaskKind::TakeoffFlyLand
+                if launch_s >= self.episode_duration_s =>
+            {
                 return Err(ParamError::derived(
                     field,
                     launch_s,

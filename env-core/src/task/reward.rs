@@ -11,7 +11,15 @@
 //! bank          = -w_b * sum_k max(0, |phi_k| - phi_0) dt
 //! twist         = -w_tw * sum_k max(0, |n_k| - n_0) dt  n: tether twist (turns), n_0 its free allowance
 //! termination   = -w_end on the step that terminates (not on truncation)
+//! cross_track   = -w_ct * sum_k min(|y_k|, Y_max) dt       landing tasks, within the final
+//! landing       = +w_land on the step of the landing (latched within the touchdown box)
 //! ```
+//!
+//! From the landing order on (the landing tasks), `progress` counts toward the cradle's holding
+//! point (the 3-D distance to it), `altitude` is the error to the glide path
+//! (`Z_ref = min(Z_app, Z_deck + |x| tan gamma_gs)`, the landing guidance's), `zone_bonus` is
+//! zero, and `cross_track` penalises the distance y across the rails' axis within the final's
+//! along-rails distance |x| <= D_final (task/landing.rs, docs/tasks.md "Landing").
 //!
 //! The rate terms are integrated over time, so that the return does not depend on the decision
 //! period; the progress term is a length, so flying a leg earns the same whatever the speed.
@@ -38,6 +46,8 @@ pub const MAX_ALTITUDE_ERROR_M: f64 = 200.0;
 pub const MAX_TENSION_N: f64 = 1000.0;
 /// Largest excess free line counted (m): the observation's tether-length bound.
 pub const MAX_EXCESS_LINE_M: f64 = 200.0;
+/// Largest cross-track distance counted (m): the observation's bound.
+pub const MAX_CROSS_TRACK_M: f64 = 200.0;
 /// Largest twist beyond the allowance counted (turns): the observation's twist bound.
 pub const MAX_EXCESS_TWIST_TURNS: f64 = super::observation::MAX_OBSERVED_TWIST_TURNS as f64;
 
@@ -72,9 +82,16 @@ pub struct RewardParams {
     /// transition loop winds about one turn and its eights cancel, so that it stays within 1.35
     /// turns over the 112 paper flights and pays nothing; docs/model.md, "Tether twist")
     pub twist_free_turns: f64,
-    /// Penalty on the terminating step (crash, stall, tether limit, envelope, numerical).
-    /// (default: 50)
+    /// Penalty on the terminating step (crash, stall, tether limit, envelope, numerical, a
+    /// hard or missed landing). (default: 50)
     pub termination_penalty: f64,
+    /// Landing tasks: cross-track penalty within the final (1/(m s)): per metre across the
+    /// rails' axis per second. (default: 0.05: 1 m off for the final's 4 s costs 0.2, what 2 m
+    /// of progress earn)
+    pub cross_track_per_m_s: f64,
+    /// Landing tasks: the bonus on the step of the landing (latched in the touchdown box, the
+    /// slide at rest). (default: 100: twice the termination penalty)
+    pub landing_bonus: f64,
 }
 
 impl Default for RewardParams {
@@ -90,14 +107,17 @@ impl Default for RewardParams {
             twist_per_turn_s: 1.0,
             twist_free_turns: 1.5,
             termination_penalty: 50.0,
+            cross_track_per_m_s: 0.05,
+            landing_bonus: 100.0,
         }
     }
 }
 
 impl RewardParams {
     /// The largest |reward| of one decision of `ticks` control ticks of `dt_s` (s): every
-    /// term at its clip (see the module docs), the zone bonus at one switch per tick.
-    pub fn step_bound(&self, ticks: u32, dt_s: f64) -> f64 {
+    /// term at its clip (see the module docs), the zone bonus at one switch per tick; the
+    /// landing's terms with `lands` (the landing tasks).
+    pub fn step_bound(&self, ticks: u32, dt_s: f64, lands: bool) -> f64 {
         let t = f64::from(ticks) * dt_s;
         self.progress_per_m * MAX_PROGRESS_SPEED_M_S * t
             + self.zone_bonus * f64::from(ticks)
@@ -107,6 +127,11 @@ impl RewardParams {
             + self.bank_per_rad_s * std::f64::consts::PI * t
             + self.twist_per_turn_s * MAX_EXCESS_TWIST_TURNS * t
             + self.termination_penalty
+            + if lands {
+                self.cross_track_per_m_s * MAX_CROSS_TRACK_M * t + self.landing_bonus
+            } else {
+                0.0
+            }
     }
 
     pub fn validate(&self) -> Result<(), ParamError> {
@@ -120,6 +145,8 @@ impl RewardParams {
             ("twist_per_turn_s", self.twist_per_turn_s),
             ("twist_free_turns", self.twist_free_turns),
             ("termination_penalty", self.termination_penalty),
+            ("cross_track_per_m_s", self.cross_track_per_m_s),
+            ("landing_bonus", self.landing_bonus),
         ] {
             check_range(&format!("reward.{name}"), v, 0.0, 1.0e6, "")?;
         }
@@ -133,8 +160,8 @@ impl RewardParams {
     }
 }
 
-/// Names of the reward terms, in the order in which they are summed.
-pub const REWARD_TERM_NAMES: [&str; 8] = [
+/// Names of the reward terms, in the order in which they are summed (a new term is appended).
+pub const REWARD_TERM_NAMES: [&str; 10] = [
     "progress",
     "zone_bonus",
     "altitude",
@@ -143,6 +170,8 @@ pub const REWARD_TERM_NAMES: [&str; 8] = [
     "bank",
     "twist",
     "termination",
+    "cross_track",
+    "landing",
 ];
 
 /// The terms of one step's reward (signed: penalties are negative).
@@ -156,11 +185,13 @@ pub struct RewardTerms {
     pub bank: f64,
     pub twist: f64,
     pub termination: f64,
+    pub cross_track: f64,
+    pub landing: f64,
 }
 
 impl RewardTerms {
     /// The terms in [`REWARD_TERM_NAMES`] order.
-    pub fn as_array(&self) -> [f64; 8] {
+    pub fn as_array(&self) -> [f64; 10] {
         [
             self.progress,
             self.zone_bonus,
@@ -170,11 +201,13 @@ impl RewardTerms {
             self.bank,
             self.twist,
             self.termination,
+            self.cross_track,
+            self.landing,
         ]
     }
 
     /// (name, value) pairs in summation order.
-    pub fn named(&self) -> [(&'static str, f64); 8] {
+    pub fn named(&self) -> [(&'static str, f64); 10] {
         let v = self.as_array();
         std::array::from_fn(|i| (REWARD_TERM_NAMES[i], v[i]))
     }
@@ -197,6 +230,8 @@ impl RewardTerms {
             &mut self.bank,
             &mut self.twist,
             &mut self.termination,
+            &mut self.cross_track,
+            &mut self.landing,
         ] {
             if !t.is_finite() {
                 *t = 0.0;
@@ -222,11 +257,16 @@ pub(crate) struct RewardAccumulator {
     pub bank_excess_rad_s: f64,
     /// Integral of the twist beyond the allowance (turn s).
     pub twist_excess_turn_s: f64,
+    /// Integral of the cross-track distance within the final (m s).
+    pub cross_track_m_s: f64,
+    /// The landing succeeded in this step.
+    pub landed: bool,
 }
 
 impl RewardAccumulator {
-    /// The weighted terms; `terminated` adds the termination penalty.
-    pub fn terms(&self, w: &RewardParams, terminated: bool) -> RewardTerms {
+    /// The weighted terms; `failed` (a termination other than the landing) adds the
+    /// termination penalty.
+    pub fn terms(&self, w: &RewardParams, failed: bool) -> RewardTerms {
         let mut t = RewardTerms {
             progress: w.progress_per_m * self.progress_m,
             zone_bonus: w.zone_bonus * f64::from(self.switches),
@@ -235,11 +275,9 @@ impl RewardAccumulator {
             tether_length: -w.tether_length_per_m_s * self.excess_line_m_s,
             bank: -w.bank_per_rad_s * self.bank_excess_rad_s,
             twist: -w.twist_per_turn_s * self.twist_excess_turn_s,
-            termination: if terminated {
-                -w.termination_penalty
-            } else {
-                0.0
-            },
+            termination: if failed { -w.termination_penalty } else { 0.0 },
+            cross_track: -w.cross_track_per_m_s * self.cross_track_m_s,
+            landing: if self.landed { w.landing_bonus } else { 0.0 },
         };
         t.sanitize();
         t
@@ -260,6 +298,8 @@ mod tests {
             excess_line_m_s: 4.0,
             bank_excess_rad_s: 0.1,
             twist_excess_turn_s: 0.3,
+            cross_track_m_s: 2.0,
+            landed: true,
         };
         let w = RewardParams::default();
         let t = acc.terms(&w, true);
@@ -271,6 +311,8 @@ mod tests {
         assert!((t.bank + 0.05).abs() < 1e-15);
         assert!((t.twist + 0.3).abs() < 1e-15);
         assert_eq!(t.termination, -50.0);
+        assert!((t.cross_track + 0.1).abs() < 1e-15);
+        assert_eq!(t.landing, 100.0);
         let by_name = t.named().iter().fold(0.0, |a, (_, v)| a + v);
         assert_eq!(by_name.to_bits(), t.total().to_bits());
         assert_eq!(acc.terms(&w, false).termination, 0.0);

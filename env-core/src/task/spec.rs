@@ -83,9 +83,11 @@ impl TaskSpec {
             episode_duration_s: p.episode_duration_s,
             control_period_s: CONTROL_PERIOD_S,
             reward_terms: &REWARD_TERM_NAMES,
-            reward_bound: p
-                .reward
-                .step_bound(p.ticks_per_decision(), CONTROL_PERIOD_S),
+            reward_bound: p.reward.step_bound(
+                p.ticks_per_decision(),
+                CONTROL_PERIOD_S,
+                p.kind.lands(),
+            ),
             termination_causes: &TerminationCause::NAMES,
             phase_names: Phase::ALL.map(Phase::name),
             reset_phase: p.kind.reset_phase(),
@@ -106,7 +108,8 @@ impl TaskSpec {
 mod tests {
     use super::*;
     use crate::task::{
-        COORDINATED_FIGURE_EIGHT_ID, FIGURE_EIGHT_ID, TAKEOFF_FIGURE_EIGHT_ID, TaskEnv, task_config,
+        COORDINATED_FIGURE_EIGHT_ID, FIGURE_EIGHT_ID, LANDING_ID, TAKEOFF_FIGURE_EIGHT_ID,
+        TAKEOFF_FLY_LAND_ID, TaskEnv, task_config,
     };
 
     #[test]
@@ -120,6 +123,8 @@ mod tests {
             ),
             (COORDINATED_FIGURE_EIGHT_ID, "{}"),
             (TAKEOFF_FIGURE_EIGHT_ID, r#"{"coordinated": true}"#),
+            (LANDING_ID, r#"{"action_mode": "surfaces"}"#),
+            (TAKEOFF_FLY_LAND_ID, "{}"),
         ] {
             let p = task_config(id, opts).unwrap();
             let spec = TaskSpec::new(&p).unwrap();

@@ -247,6 +247,8 @@ fn termination_causes_have_stable_names() {
         TerminationCause::Envelope,
         TerminationCause::Numerical,
         TerminationCause::TwistLimit,
+        TerminationCause::HardLanding,
+        TerminationCause::MissedLanding,
     ];
     let names: Vec<_> = all.iter().map(|c| c.name()).collect();
     assert_eq!(names, TerminationCause::NAMES);

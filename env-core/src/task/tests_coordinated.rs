@@ -11,7 +11,7 @@ fn calm(id: &str, extra: &str) -> TaskParams {
 fn with_reel(
     policy: &ReferencePolicy,
     obs: &[f32],
-    state: &mut crate::controller::HighLevelState,
+    state: &mut crate::task::PolicyState,
     reel: f32,
 ) -> [f32; 4] {
     let mut a: [f32; 4] = policy.act(obs, state)[..].try_into().unwrap();

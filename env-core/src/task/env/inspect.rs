@@ -2,10 +2,12 @@
 
 use super::TaskEnv;
 use crate::controller::{Pattern, Phase, Target};
+use crate::landing::LandingReport;
 use crate::metrics::FlightMetrics;
 use crate::mission::MissionEvents;
 use crate::rng::SimRng;
 use crate::sim::Simulation;
+use crate::task::LandingMetrics;
 use crate::telemetry::Record;
 use crate::wind::WindParams;
 
@@ -112,5 +114,17 @@ impl TaskEnv {
             ep.system.sim(),
             &Self::guidance(&self.pattern, ep),
         ))
+    }
+
+    /// A landing task's figures so far (the cycle's [`LandingReport`], from the core's landing
+    /// events and the task's verdict); `None` before the first reset and in the other tasks.
+    pub fn landing_report(&self) -> Option<LandingReport> {
+        let ep = self.episode.as_ref()?;
+        Some(ep.landing.as_ref()?.judge.report(ep.system.sim()))
+    }
+
+    /// A landing task's metrics so far ([`LandingMetrics`] of [`Self::landing_report`]).
+    pub fn landing_metrics(&self) -> Option<LandingMetrics> {
+        self.landing_report().map(|r| LandingMetrics::of(&r))
     }
 }

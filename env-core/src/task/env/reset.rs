@@ -5,11 +5,14 @@ use rand::{Rng, SeedableRng};
 
 use super::{Episode, EpisodeLog, TaskEnv};
 use crate::controller::{LowLevelController, Phase, Target};
+use crate::landing::landing_order_due;
+use crate::measurements::OnboardMeasurements;
 use crate::metrics::{Recorder, TwistCounter};
 use crate::mission::{ClosedLoop, MissionEvents, SampledSystem};
 use crate::rng::SimRng;
 use crate::sim::Contact;
 use crate::task::TaskError;
+use crate::task::landing::LandingEpisode;
 use crate::task::params::TaskKind;
 use crate::telemetry::Record;
 
@@ -36,9 +39,9 @@ impl TaskEnv {
         };
         let mut last = String::new();
         let attempts = match self.episode_params.kind {
-            TaskKind::FigureEight => MAX_RESET_ATTEMPTS,
+            TaskKind::FigureEight | TaskKind::Landing => MAX_RESET_ATTEMPTS,
             // From standstill nothing can fail before the agent acts.
-            TaskKind::TakeoffFigureEight => 1,
+            TaskKind::TakeoffFigureEight | TaskKind::TakeoffFlyLand => 1,
         };
         for _ in 0..attempts {
             let episode_seed: u64 = self.seed_seq.random();
@@ -98,31 +101,59 @@ impl TaskEnv {
         let sim_seed: u64 = rng.random();
         let sim = self.start.sim.instantiate(&wind, sim_seed)?;
         let controller = &self.start.controller;
-        let (mut system, low, handed_over, events) = match self.episode_params.kind {
-            TaskKind::TakeoffFigureEight => (
+        let params = &self.episode_params;
+        let course = params.mission.sim.takeoff_course_rad;
+        let mut twist = TwistCounter::new(course);
+        let (mut system, low, handed_over, events, measured) = match params.kind {
+            TaskKind::TakeoffFigureEight | TaskKind::TakeoffFlyLand => (
                 SampledSystem::new(sim),
                 controller.low().clone(),
                 None,
                 MissionEvents::default(),
+                None,
             ),
             TaskKind::FigureEight => {
                 match Self::reference_takeoff(ClosedLoop::with_controller(sim, controller.clone()))
                 {
-                    Ok(parts) => parts,
+                    Ok((system, low, target, events)) => (system, low, target, events, None),
+                    Err(cause) => return Ok(Err(cause)),
+                }
+            }
+            TaskKind::Landing => {
+                match Self::reference_until_order(
+                    ClosedLoop::with_controller(sim, controller.clone()),
+                    params.landing.order_after_s,
+                    &mut twist,
+                ) {
+                    Ok((system, low, events, meas)) => {
+                        (system, low, Some(Target::P1), events, Some(meas))
+                    }
                     Err(cause) => return Ok(Err(cause)),
                 }
             }
         };
-        let phase = self.episode_params.kind.reset_phase();
-        let meas = system.measure();
+        let phase = params.kind.reset_phase();
+        // The Landing reset hands over at the order's sample, whose measurement the reference
+        // controller has used already: the agent's first observation is that sample's.
+        let meas = measured.unwrap_or_else(|| system.measure());
         let true_meas = system.sim().true_measurements();
         let truth = true_meas.position_xyz_m;
         // The target the reference controller chose at the switch (eq. 26), or the farthest.
         let target = handed_over.unwrap_or_else(|| self.pattern.farthest(truth));
         // The reference's take-off climbs straight along the slide's course, so the twist at
-        // the hand-over is the heading's change since the launch, within half a turn.
-        let mut twist = TwistCounter::new(self.episode_params.mission.sim.takeoff_course_rad);
+        // the hand-over is the heading's change since the launch, within half a turn (the
+        // Landing reset has counted it through the figure-of-eight).
         twist.push(true_meas.yaw_rad);
+        let mut landing = params
+            .kind
+            .lands()
+            .then(|| Box::new(LandingEpisode::new(params)));
+        if params.kind == TaskKind::Landing {
+            system.begin_landing();
+            if let Some(l) = landing.as_deref_mut() {
+                l.begin(system.sim(), &true_meas);
+            }
+        }
         Ok(Ok(Episode {
             low,
             meas,
@@ -143,7 +174,58 @@ impl TaskEnv {
             episode_seed,
             sim_seed,
             log: EpisodeLog::default(),
+            landing,
         }))
+    }
+
+    /// The Landing start: the reference controller takes off and flies the figure-of-eight
+    /// until the landing order's sample (the cycle's rule, [`landing_order_due`], after
+    /// `order_after_s`), counting the twist; returns the system before that sample's hold, the
+    /// low level, the events and the sample's measurement. The error is why the flight failed.
+    fn reference_until_order(
+        mut cl: ClosedLoop,
+        order_after_s: f64,
+        twist: &mut TwistCounter,
+    ) -> Result<
+        (
+            SampledSystem,
+            LowLevelController,
+            MissionEvents,
+            OnboardMeasurements,
+        ),
+        String,
+    > {
+        // The order comes at the first p^II -> p^I switch after `order_after_s`: within one
+        // eight (about 20 s) of it, unless the pattern never switches.
+        let give_up_s = order_after_s.max(MAX_TAKEOFF_S) + MAX_TAKEOFF_S;
+        loop {
+            let before = cl.controller().high().state().active_target;
+            let (meas, inputs) = cl.decide();
+            let after = cl.controller().high().state().active_target;
+            if landing_order_due(before, after, cl.sim().time_s(), order_after_s) {
+                let events = *cl.events();
+                let (system, controller) = cl.into_parts();
+                return Ok((system, controller.low().clone(), events, meas));
+            }
+            if let Err(e) = cl.hold(inputs) {
+                return Err(format!("the reference flight diverged: {e}"));
+            }
+            if cl.sim().contact() == Contact::Crashed {
+                return Err(format!(
+                    "the reference flight crashed at t = {:.2} s",
+                    cl.sim().time_s()
+                ));
+            }
+            if cl.sim().contact() == Contact::Flying {
+                twist.push(cl.sim().true_measurements().yaw_rad);
+            }
+            if cl.sim().time_s() > give_up_s {
+                return Err(format!(
+                    "the reference flight gave no landing order (a switch to p^I after \
+                     {order_after_s} s) within {give_up_s} s"
+                ));
+            }
+        }
     }
 
     /// The FigureEight start: the reference controller flies until the safe-altitude switch

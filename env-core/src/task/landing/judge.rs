@@ -1,0 +1,125 @@
+//! [`LandingJudge`]: a landing task's verdict and figures, by the cycle's rules
+//! (`landing::Cycle`, docs/tasks.md "Landing"), from what the simulation reports of the landing
+//! (its events, the deck, the latch) and, where the cycle asks the guidance's phase, from the
+//! aircraft's place: the agent has no phase.
+
+use super::CradleSignals;
+use crate::controller::CONTROL_PERIOD_S;
+use crate::landing::{
+    AT_REST_M_S, LandingOutcome, LandingReport, OVERRUN_M, TouchdownBox, UNLATCHED_REST_S,
+};
+use crate::metrics::shape::percentile;
+use crate::sim::{Contact, Simulation};
+
+/// Below this height above the deck (m), an aircraft past the rails' start by [`OVERRUN_M`] has
+/// overrun the station: the cycle's "short final" (the guidance's final, flare or roll-out,
+/// which fly below the glide path's 3.5 m at the final's 50 m) without a phase.
+pub const OVERRUN_HEIGHT_M: f64 = 3.0;
+
+/// The verdict of one landing and the approach's line statistics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LandingJudge {
+    touchdown_box: TouchdownBox,
+    /// The final's along-rails distance (m): where the final's slack is taken.
+    final_distance_m: f64,
+    outcome: Option<LandingOutcome>,
+    cause: Option<&'static str>,
+    tensions_n: Vec<f64>,
+    slack_max_m: f64,
+    final_slack_max_m: f64,
+    unlatched_rest_s: f64,
+}
+
+impl LandingJudge {
+    pub fn new(touchdown_box: TouchdownBox, final_distance_m: f64) -> Self {
+        Self {
+            touchdown_box,
+            final_distance_m,
+            outcome: None,
+            cause: None,
+            tensions_n: Vec::new(),
+            slack_max_m: 0.0,
+            final_slack_max_m: 0.0,
+            unlatched_rest_s: 0.0,
+        }
+    }
+
+    pub fn outcome(&self) -> Option<LandingOutcome> {
+        self.outcome
+    }
+
+    /// What decided a hard or missed landing (a touchdown-box limit, `ground_contact`,
+    /// `side_strike`, `overrun`, `unlatched_rest`).
+    pub fn cause(&self) -> Option<&'static str> {
+        self.cause
+    }
+
+    /// Judges the landing after a 50 Hz sample (`at`: the true state relative to the cradle);
+    /// returns the outcome once decided. Nothing before the order.
+    pub fn judge(&mut self, sim: &Simulation, at: &CradleSignals) -> Option<LandingOutcome> {
+        if self.outcome.is_some() {
+            return self.outcome;
+        }
+        let ev = *sim.landing_events()?;
+        let slack = (sim.ground_station().free_length_m() - sim.tether().distance_m).max(0.0);
+        if ev.touchdown.is_none() {
+            self.tensions_n.push(sim.tether().tension_n);
+            self.slack_max_m = self.slack_max_m.max(slack);
+            if at.along_m.abs() <= self.final_distance_m {
+                self.final_slack_max_m = self.final_slack_max_m.max(slack);
+            }
+        }
+        use LandingOutcome::{HardLanding, Landed, MissedLanding};
+        let decided = if ev.side_strike_s.is_some() {
+            Some((MissedLanding, Some("side_strike")))
+        } else if let Some(td) = ev.touchdown
+            && let Some(limit) = self.touchdown_box.violation(&td, ev.peak_normal_n)
+        {
+            Some((HardLanding, Some(limit)))
+        } else if sim.contact() == Contact::Crashed {
+            Some((MissedLanding, Some("ground_contact")))
+        } else if sim.latched() {
+            (sim.ground_station().slide_speed_m_s().abs() < AT_REST_M_S).then_some((Landed, None))
+        } else {
+            let resting = ev.touchdown.is_some() && sim.plant().velocity_ned_m_s().norm() < 0.5;
+            self.unlatched_rest_s = if resting {
+                self.unlatched_rest_s + CONTROL_PERIOD_S
+            } else {
+                0.0
+            };
+            // The rails' start lies one slide travel behind the cradle's waiting point.
+            let rails_start = -sim.ground_station().slide_position_m();
+            let low = ev.touchdown.is_some() || at.height_m < OVERRUN_HEIGHT_M;
+            if low && at.along_m < rails_start - OVERRUN_M {
+                Some((MissedLanding, Some("overrun")))
+            } else if self.unlatched_rest_s >= UNLATCHED_REST_S {
+                Some((MissedLanding, Some("unlatched_rest")))
+            } else {
+                None
+            }
+        };
+        if let Some((o, cause)) = decided {
+            self.outcome = Some(o);
+            self.cause = cause;
+        }
+        self.outcome
+    }
+
+    /// The landing's figures so far (`sim`: the episode's simulation), as the cycle's
+    /// `landing::LandingReport`.
+    pub fn report(&self, sim: &Simulation) -> LandingReport {
+        let ordered = sim.landing_events().is_some();
+        let ev = sim.landing_events().copied().unwrap_or_default();
+        LandingReport {
+            outcome: self.outcome,
+            cause: self.cause.map(str::to_owned),
+            events: ev,
+            time_to_land_s: ev.latch.zip(ev.order_s).map(|(l, o)| l.t_s - o),
+            approach_tension_p50_n: percentile(self.tensions_n.clone(), 0.5),
+            approach_tension_p95_n: percentile(self.tensions_n.clone(), 0.95),
+            approach_tension_max_n: self.tensions_n.iter().copied().reduce(f64::max),
+            approach_slack_max_m: ordered.then_some(self.slack_max_m),
+            final_slack_max_m: ordered.then_some(self.final_slack_max_m),
+        }
+    }
+}

@@ -1,0 +1,171 @@
+//! The landing tasks (issue 17): the reference policy through `tetherfly/Landing-v1` and
+//! `tetherfly/TakeoffFlyLand-v1` reproduces the cycle's landing (`landing::run_cycle`) on the
+//! same wind and seed, the task's verdict is the cycle's, and a policy that does not fly the
+//! approach misses.
+#![allow(clippy::unwrap_used)]
+
+use tetherfly_core::landing::{CycleLog, CycleParams, LandingOutcome, run_cycle};
+use tetherfly_core::task::{
+    IDX_LANDING_ORDERED, LANDING_ID, PolicyState, ReferencePolicy, StepOutcome,
+    TAKEOFF_FLY_LAND_ID, TaskEnv, TaskParams, task_config,
+};
+
+/// The task's episode under the reference policy from `reset(Some(seed))`: the last step.
+fn fly(p: &TaskParams, seed: u64) -> (TaskEnv, StepOutcome) {
+    let policy = ReferencePolicy::new(p).unwrap();
+    let mut env = TaskEnv::new(p, 0).unwrap();
+    let mut obs = env.reset(Some(seed)).unwrap().to_vec();
+    let mut state: PolicyState = policy.initial_state(&obs);
+    loop {
+        let a = policy.act(&obs, &mut state);
+        let out = env.step(&a).unwrap();
+        obs = env.observation().to_vec();
+        if out.terminated || out.truncated {
+            return (env, out);
+        }
+    }
+}
+
+/// The cycle of the task's episode: its mission, wind and simulation seed.
+fn cycle_of(p: &TaskParams, env: &TaskEnv) -> CycleLog {
+    let mut c = CycleParams {
+        landing: Some(p.landing.guidance_params(&p.mission.sim)),
+        landing_order_after_s: p.landing.order_after_s,
+        touchdown_box: p.landing.touchdown_box,
+        ..CycleParams::default()
+    };
+    c.mission.sim = p.mission.sim.clone();
+    c.mission.sim.wind = env.wind().unwrap().clone();
+    c.mission.controller = p.mission.controller.clone();
+    run_cycle(&c, env.sim_seed().unwrap()).unwrap()
+}
+
+fn config(id: &str, wind: &str, mode: &str) -> TaskParams {
+    task_config(
+        id,
+        &format!(r#"{{"wind": "{wind}", "decision_period_s": 0.02, "action_mode": "{mode}"}}"#),
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_reference_through_the_landing_task_reproduces_the_cycle() {
+    // 50 Hz decisions: the task's loop is then the cycle's, except that the policy sees the
+    // float32 observation.
+    for (wind, mode, seed) in [
+        ("calm", "guidance", 1),
+        ("calm", "surfaces", 2),
+        ("front", "guidance", 3),
+        ("side", "guidance", 4),
+    ] {
+        let p = config(LANDING_ID, wind, mode);
+        let (env, last) = fly(&p, seed);
+        let task = env.landing_report().unwrap();
+        let cycle = cycle_of(&p, &env).landing;
+        eprintln!(
+            "{wind} {mode}: task {:?} {:?}, cycle {:?} {:?}, t {:.2}",
+            task.outcome, task.cause, cycle.outcome, cycle.cause, last.t_s
+        );
+        assert_eq!(task.outcome, cycle.outcome, "{wind} {mode}");
+        assert_eq!(task.cause, cycle.cause, "{wind} {mode}");
+        assert_eq!(last.landing, task.outcome);
+        assert!(last.terminated, "{wind} {mode}: {last:?}");
+        // The order at the same instant (the reset's paper controller gives it).
+        assert_eq!(task.events.order_s, cycle.events.order_s);
+        if wind != "calm" {
+            // In turbulence the float32 observation's rounding moves the approach by up to a
+            // second (0.9 s in the front wind of seed 3): the outcome is the cycle's, the
+            // touchdown's figures are not.
+            continue;
+        }
+        // In calm air the touchdown at the same place within centimetres.
+        let (a, b) = (
+            task.events.touchdown.unwrap(),
+            cycle.events.touchdown.unwrap(),
+        );
+        assert!((a.t_s - b.t_s).abs() < 0.5, "{a:?} {b:?}");
+        assert!((a.along_m - b.along_m).abs() < 0.05, "{a:?} {b:?}");
+        assert!((a.across_m - b.across_m).abs() < 0.05, "{a:?} {b:?}");
+        if task.outcome == Some(LandingOutcome::Landed) {
+            let (ta, tb) = (task.time_to_land_s.unwrap(), cycle.time_to_land_s.unwrap());
+            assert!((ta - tb).abs() < 0.5, "{ta} {tb}");
+            assert!(last.terms.landing > 0.0 && last.termination.is_none());
+        } else {
+            assert!(last.termination.is_some());
+        }
+    }
+}
+
+#[test]
+fn the_reference_flies_the_whole_cycle_through_takeoff_fly_land() {
+    let p = config(TAKEOFF_FLY_LAND_ID, "calm", "guidance");
+    let (env, last) = fly(&p, 5);
+    let task = env.landing_report().unwrap();
+    let cycle = cycle_of(&p, &env).landing;
+    eprintln!("cycle: task {task:?}\ncycle {cycle:?}");
+    assert_eq!(task.outcome, Some(LandingOutcome::Landed));
+    assert_eq!(task.outcome, cycle.outcome);
+    // The agent's eight is the task's: its switch (eq. 29 on the true position) comes within
+    // a few samples of the paper controller's on the float32 observation's flight.
+    let (a, b) = (task.events.order_s.unwrap(), cycle.events.order_s.unwrap());
+    assert!((a - b).abs() < 0.1, "order {a} {b}");
+    let (a, b) = (task.time_to_land_s.unwrap(), cycle.time_to_land_s.unwrap());
+    assert!((a - b).abs() < 0.5, "time to land {a} {b}");
+    assert!(last.terminated && last.termination.is_none());
+}
+
+#[test]
+fn the_landing_reset_hands_over_at_the_order() {
+    let p = task_config(LANDING_ID, r#"{"wind": "calm"}"#).unwrap();
+    let mut env = TaskEnv::new(&p, 0).unwrap();
+    let obs = env.reset(Some(7)).unwrap().to_vec();
+    assert_eq!(obs[IDX_LANDING_ORDERED], 1.0);
+    let order = env
+        .simulation()
+        .unwrap()
+        .landing_events()
+        .unwrap()
+        .order_s
+        .unwrap();
+    assert_eq!(order.to_bits(), env.episode_start_s().unwrap().to_bits());
+    assert!((60.0..90.0).contains(&order), "{order}");
+    // Holding the wings level and the nose up, the glider comes down far from the cradle.
+    let mut last = None;
+    while !env.is_done() {
+        last = Some(env.step(&[0.0, 0.5, -1.0]).unwrap());
+    }
+    let last = last.unwrap();
+    let r = env.landing_report().unwrap();
+    eprintln!("{last:?}\n{r:?}");
+    assert!(last.terminated && last.termination.is_some());
+    assert_ne!(r.outcome, Some(LandingOutcome::Landed));
+}
+
+#[test]
+fn a_landing_episode_is_deterministic_and_its_serialised_snapshot_replays_it() {
+    let p = task_config(LANDING_ID, r#"{"wind": "gusty", "sensors": "prototype"}"#).unwrap();
+    let policy = ReferencePolicy::new(&p).unwrap();
+    let run = |env: &mut TaskEnv, state: &mut PolicyState, steps: usize| {
+        let mut out = Vec::new();
+        for _ in 0..steps {
+            let a = policy.act(env.observation(), state);
+            let o = env.step(&a).unwrap();
+            out.push((env.observation().to_vec(), o.reward.to_bits()));
+            if o.terminated || o.truncated {
+                break;
+            }
+        }
+        out
+    };
+    let mut a = TaskEnv::new(&p, 3).unwrap();
+    let mut b = TaskEnv::new(&p, 3).unwrap();
+    let obs = a.reset(None).unwrap().to_vec();
+    assert_eq!(obs, b.reset(None).unwrap());
+    let (mut sa, mut sb) = (policy.initial_state(&obs), policy.initial_state(&obs));
+    assert_eq!(run(&mut a, &mut sa, 100), run(&mut b, &mut sb, 100));
+    let json = serde_json::to_string(&a.snapshot()).unwrap();
+    let mut c = TaskEnv::new(&p, 99).unwrap();
+    c.restore(&serde_json::from_str(&json).unwrap()).unwrap();
+    let mut sc = sa;
+    assert_eq!(run(&mut a, &mut sa, 200), run(&mut c, &mut sc, 200));
+}
