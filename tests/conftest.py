@@ -10,11 +10,28 @@ import pytest
 from hypothesis import HealthCheck, settings
 
 import tetherfly
+import tetherfly._config
 
 ENV_IDS = list(tetherfly._core.TASK_IDS)
 ACTION_MODES = list(tetherfly._core.ACTION_MODES)
 PLANTS = list(tetherfly._core.PLANTS)
 WIND_PRESETS = list(tetherfly._core.WIND_PRESETS)
+
+
+def _accepts(env_id: str, **options: object) -> bool:
+    try:
+        tetherfly._config.task_config(env_id, options)
+    except tetherfly.ParameterError:
+        return False
+    return True
+
+
+#: The plants each id accepts (the landing tasks need the 6-DOF model: the paper's
+#: control-design model cannot feel the deck), and the (id, plant) pairs to test.
+PLANTS_OF = {i: [p for p in PLANTS if _accepts(i, plant=p)] for i in ENV_IDS}
+ID_PLANTS = [(i, p) for i in ENV_IDS for p in PLANTS_OF[i]]
+#: The fastest plant of each id.
+FAST_PLANT = {i: "simplified" if "simplified" in PLANTS_OF[i] else "6dof" for i in ENV_IDS}
 
 # Lines reported after the test run (mean returns of the reference and random policies).
 REPORT: list[str] = []

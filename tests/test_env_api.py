@@ -12,7 +12,7 @@ import pytest
 
 import tetherfly
 
-from .conftest import ACTION_MODES, ENV_IDS, PLANTS
+from .conftest import ACTION_MODES, ENV_IDS, FAST_PLANT, ID_PLANTS
 
 N_STEPS = 100
 
@@ -39,9 +39,8 @@ def _width(env_id: str) -> int:
     return int(gym.spec(env_id).make().action_space.shape[0])
 
 
-@pytest.mark.parametrize("plant", PLANTS)
 @pytest.mark.parametrize("action_mode", ACTION_MODES)
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize(("env_id", "plant"), ID_PLANTS)
 def test_reward_is_the_sum_of_its_terms_and_types_are_python(
     make_env, env_id: str, action_mode: str, plant: str
 ) -> None:
@@ -61,8 +60,7 @@ def test_reward_is_the_sum_of_its_terms_and_types_are_python(
             break
 
 
-@pytest.mark.parametrize("plant", PLANTS)
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize(("env_id", "plant"), ID_PLANTS)
 def test_same_seed_and_actions_give_identical_observations(
     make_env, env_id: str, plant: str
 ) -> None:
@@ -77,14 +75,14 @@ def test_same_seed_and_actions_give_identical_observations(
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_reset_without_seed_continues_deterministically(make_env, env_id: str) -> None:
-    env_a, env_b = make_env(env_id, plant="simplified"), make_env(env_id, plant="simplified")
+    plant = FAST_PLANT[env_id]
+    env_a, env_b = make_env(env_id, plant=plant), make_env(env_id, plant=plant)
     env_a.reset(seed=5)
     env_b.reset(seed=5)
     np.testing.assert_array_equal(env_a.reset()[0], env_b.reset()[0])
 
 
-@pytest.mark.parametrize("plant", PLANTS)
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize(("env_id", "plant"), ID_PLANTS)
 def test_different_seeds_give_different_rollouts(make_env, env_id: str, plant: str) -> None:
     # The default wind is "random": a new wind (and turbulence) per seed.
     actions = _actions(7, 50, _width(env_id))
@@ -122,7 +120,7 @@ def test_out_of_range_actions_are_clipped(make_env) -> None:
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_render_returns_uint8_frames(make_env, env_id: str) -> None:
-    env = make_env(env_id, render_mode="rgb_array", plant="simplified")
+    env = make_env(env_id, render_mode="rgb_array", plant=FAST_PLANT[env_id])
     env.reset(seed=0)
     for a in _actions(0, 20, env.action_space.shape[0]):
         if any(env.step(a)[2:4]):

@@ -12,6 +12,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 import tetherfly
 from tetherfly import ReferencePolicy
+from tetherfly.policy import STATE_DIM
 
 from .conftest import PLANTS, REPORT, WIND_PRESETS
 
@@ -60,16 +61,16 @@ def test_predict_single_and_batch_agree() -> None:
     action, state = policy.predict(obs)
     assert action.shape == (3,) and action.dtype == np.float32
     assert np.all(np.abs(action) <= 1.0)
-    assert state.shape == (1, 3)
+    assert state.shape == (1, STATE_DIM)
     batch = np.stack([obs, obs])
     actions, states = policy.predict(batch, None, np.array([True, True]))
-    assert actions.shape == (2, 3) and states.shape == (2, 3)
+    assert actions.shape == (2, 3) and states.shape == (2, STATE_DIM)
     np.testing.assert_array_equal(actions[0], action)
     np.testing.assert_array_equal(actions[1], action)
     # The state is carried: stepping with it is what a rollout does.
     obs, *_ = env.step(action)
     action2, state2 = policy.predict(obs, state, np.array([False]))
-    assert action2.shape == (3,) and state2.shape == (1, 3)
+    assert action2.shape == (3,) and state2.shape == (1, STATE_DIM)
     env.close()
 
 

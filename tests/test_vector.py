@@ -13,14 +13,39 @@ from gymnasium.vector import AutoresetMode
 
 import tetherfly
 
+from .conftest import FAST_PLANT
+
 ENV_IDS = list(tetherfly._core.TASK_IDS)
 VECTOR_CLASSES = {
     tetherfly.FIGURE_EIGHT_ID: "tetherfly.vector:FigureEightVectorEnv",
     tetherfly.TAKEOFF_FIGURE_EIGHT_ID: "tetherfly.vector:TakeoffFigureEightVectorEnv",
     tetherfly.COORDINATED_FIGURE_EIGHT_ID: "tetherfly.vector:CoordinatedFigureEightVectorEnv",
+    tetherfly.LANDING_ID: "tetherfly.vector:LandingVectorEnv",
+    tetherfly.TAKEOFF_FLY_LAND_ID: "tetherfly.vector:TakeoffFlyLandVectorEnv",
 }
-# Random surfaces leave the envelope within about 2 s; 2 s episodes also truncate.
+# Random surfaces leave the envelope within about 2 s; 2 s episodes also truncate (20 steps of
+# 0.1 s, the landing tasks' too).
 QUICK = {"action_mode": "surfaces", "plant": "simplified", "episode_duration_s": 2.0}
+
+
+# From standstill the 6-DOF glider stays in the envelope longer than 2 s: a tighter roll limit
+# ends its flights after the lift-off.
+LONGER = {
+    tetherfly.TAKEOFF_FLY_LAND_ID: {
+        "episode_duration_s": 4.0,
+        "envelope": {"max_abs_roll_rad": 0.3},
+    }
+}
+
+
+def quick(env_id: str) -> dict[str, Any]:
+    """QUICK for `env_id`: its fastest plant, 0.1 s decisions (the landing tasks' too)."""
+    return {
+        **QUICK,
+        "plant": FAST_PLANT[env_id],
+        "decision_period_s": 0.1,
+        **LONGER.get(env_id, {}),
+    }
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
@@ -56,9 +81,9 @@ def test_make_vec_equals_single_envs(env_id: str, mode: AutoresetMode) -> None:
     equal SyncVectorEnv over gym.make envs, over episodes ending by termination and by
     truncation, including the autoreset episodes (seeded from the single envs' np_random)."""
     n = 3
-    vec = make_vec(env_id, n, num_threads=2, autoreset_mode=mode, **QUICK)
+    vec = make_vec(env_id, n, num_threads=2, autoreset_mode=mode, **quick(env_id))
     ref = gym.vector.SyncVectorEnv(
-        [lambda: gym.make(env_id, **QUICK) for _ in range(n)], autoreset_mode=mode
+        [lambda: gym.make(env_id, **quick(env_id)) for _ in range(n)], autoreset_mode=mode
     )
     assert vec.metadata["autoreset_mode"] is mode
     obs, info = vec.reset(seed=7)
@@ -74,6 +99,9 @@ def test_make_vec_equals_single_envs(env_id: str, mode: AutoresetMode) -> None:
             # (12.5 m/s); a random reel speed snaps the line within the 2 s, so only it
             # truncates.
             actions[0, 3] = 0.6
+        if env_id in LONGER:
+            # Sub-env 0 holds neutral surfaces, within the tighter roll limit: it truncates.
+            actions[0] = 0.0
         out, ref_out = vec.step(actions), ref.step(actions)
         for name, a, b in zip(
             ("obs", "reward", "term", "trunc", "info"), out, ref_out, strict=True

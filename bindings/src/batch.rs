@@ -20,7 +20,8 @@ use tetherfly_core::task::{TaskEnvSnapshot, TaskParams};
 use tetherfly_core::telemetry::{SIGNALS, signal};
 
 use crate::convert::{
-    Actions, array, extract_actions, int_arg, parse_json, seed_arg, to_json, to_py, vector_arg,
+    Actions, array, extract_actions, int_arg, landing_info, parse_json, seed_arg, to_json, to_py,
+    vector_arg,
 };
 use crate::errors::{ParameterError, SimulationError, batch_err, guard, lock, param_err};
 use crate::policy::predict_with;
@@ -205,7 +206,12 @@ fn episode_dict<'py>(py: Python<'py>, e: &EpisodeSummary) -> PyResult<Bound<'py,
     d.set_item("start_s", e.start_s)?;
     d.set_item("end_s", e.end_s)?;
     d.set_item("metrics", to_py(py, &e.metrics)?)?;
-    d.set_item("landing", to_py(py, &e.landing)?)?;
+    let landing = e
+        .landing
+        .as_ref()
+        .map(|m| landing_info(py, m))
+        .transpose()?;
+    d.set_item("landing", landing)?;
     Ok(d)
 }
 
@@ -338,6 +344,20 @@ impl BatchEnv {
             .map(|e| episode_dict(py, e))
             .collect::<PyResult<Vec<_>>>()?;
         PyList::new(py, items)
+    }
+
+    /// A landing task's metrics of the episode that sub-env `i` ended in the last step, as the
+    /// single env's `info["landing"]`; None if it ended none (or the task does not land).
+    fn ended_landing<'py>(
+        &self,
+        py: Python<'py>,
+        i: usize,
+    ) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let batch = self.batch()?;
+        batch
+            .ended_landing(i)
+            .map(|m| landing_info(py, m))
+            .transpose()
     }
 
     /// The reference policy of this task for observations float32 (m, obs_dim), on the batch's

@@ -254,3 +254,20 @@ pub(crate) fn signals_list<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyList>>
         .collect::<PyResult<Vec<_>>>()?;
     PyList::new(py, items)
 }
+
+/// A landing task's metrics as the step info's `landing` dict: `outcome` and `cause` (str or
+/// None), then every numeric metric of `LANDING_METRIC_NAMES` as a float (NaN where the episode
+/// did not get there: one type per key, as vector envs stack them).
+pub(crate) fn landing_info<'py>(
+    py: Python<'py>,
+    m: &tetherfly_core::task::LandingMetrics,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    let d = pyo3::types::PyDict::new(py);
+    d.set_item("outcome", m.outcome)?;
+    d.set_item("cause", m.cause.as_deref())?;
+    let names = tetherfly_core::task::LANDING_METRIC_NAMES;
+    for (name, v) in names.iter().zip(m.values()) {
+        d.set_item(*name, v.unwrap_or(f64::NAN))?;
+    }
+    Ok(d)
+}

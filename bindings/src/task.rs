@@ -19,8 +19,8 @@ use tetherfly_core::tether::TetherParams;
 use tetherfly_core::wind::PRESET_NAMES;
 
 use crate::convert::{
-    Actions, array, extract_actions, optional_seed_arg, parse_json, record_dict, seed_arg, to_json,
-    to_py,
+    Actions, array, extract_actions, landing_info, optional_seed_arg, parse_json, record_dict,
+    seed_arg, to_json, to_py,
 };
 use crate::errors::{TetherflyError, guard, lock, param_err, task_err};
 
@@ -280,7 +280,7 @@ impl TaskEnv {
             let env = self.env()?;
             if let Some(m) = env.landing_metrics() {
                 info.set_item("is_success", m.landed == Some(1.0))?;
-                info.set_item("landing", to_py(py, &m)?)?;
+                info.set_item("landing", landing_info(py, &m)?)?;
             }
         }
         (obs, out.reward, out.terminated, out.truncated, info).into_pyobject(py)

@@ -8,7 +8,10 @@ Importing the package registers the Gymnasium environments:
 - ``tetherfly/TakeoffFigureEight-v1``: the whole mission from standstill on the slide;
 - ``tetherfly/CoordinatedFigureEight-v1``: the guidance task with the winch's reel speed in the
   action and the ground station's state in the observation (the option ``coordinated=True`` of
-  the others does the same).
+  the others does the same);
+- ``tetherfly/Landing-v1``: the landing on the slide's cradle from the landing order, after the
+  paper's controller has taken off and flown the figure-of-eight;
+- ``tetherfly/TakeoffFlyLand-v1``: the whole cycle: take-off, figure-of-eight, landing.
 
 >>> import gymnasium as gym
 >>> import tetherfly
@@ -29,11 +32,15 @@ from tetherfly._core import ParameterError, SimulationError, TetherflyError
 from tetherfly.envs import (
     COORDINATED_FIGURE_EIGHT_ID,
     FIGURE_EIGHT_ID,
+    LANDING_ID,
     TAKEOFF_FIGURE_EIGHT_ID,
+    TAKEOFF_FLY_LAND_ID,
     CoordinatedFigureEightEnv,
     EnvFactory,
     FigureEightEnv,
+    LandingEnv,
     TakeoffFigureEightEnv,
+    TakeoffFlyLandEnv,
 )
 from tetherfly.policy import ReferencePolicy
 from tetherfly.simulate import Trajectory, metrics, simulate
@@ -46,14 +53,18 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree wi
 __all__ = [
     "COORDINATED_FIGURE_EIGHT_ID",
     "FIGURE_EIGHT_ID",
+    "LANDING_ID",
     "TAKEOFF_FIGURE_EIGHT_ID",
+    "TAKEOFF_FLY_LAND_ID",
     "CoordinatedFigureEightEnv",
     "EnvFactory",
     "FigureEightEnv",
+    "LandingEnv",
     "ParameterError",
     "ReferencePolicy",
     "SimulationError",
     "TakeoffFigureEightEnv",
+    "TakeoffFlyLandEnv",
     "TetherflyError",
     "Trajectory",
     "__version__",
@@ -75,6 +86,12 @@ for _env_id, _entry_point, _vector_entry_point in (
         COORDINATED_FIGURE_EIGHT_ID,
         "tetherfly.envs:make_coordinated_figure_eight",
         "tetherfly.vector:CoordinatedFigureEightVectorEnv",
+    ),
+    (LANDING_ID, "tetherfly.envs:make_landing", "tetherfly.vector:LandingVectorEnv"),
+    (
+        TAKEOFF_FLY_LAND_ID,
+        "tetherfly.envs:make_takeoff_fly_land",
+        "tetherfly.vector:TakeoffFlyLandVectorEnv",
     ),
 ):
     if _env_id not in gymnasium.registry:  # importlib.reload must not register twice

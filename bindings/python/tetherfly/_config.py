@@ -27,6 +27,8 @@ from tetherfly._core import ParameterError
 FIGURE_EIGHT_ID = "tetherfly/FigureEight-v1"
 TAKEOFF_FIGURE_EIGHT_ID = "tetherfly/TakeoffFigureEight-v1"
 COORDINATED_FIGURE_EIGHT_ID = "tetherfly/CoordinatedFigureEight-v1"
+LANDING_ID = "tetherfly/Landing-v1"
+TAKEOFF_FLY_LAND_ID = "tetherfly/TakeoffFlyLand-v1"
 
 # -- options -----------------------------------------------------------------------------------
 

@@ -26,6 +26,7 @@ __all__ = [
     "WIND_PRESETS",
     "SENSOR_PRESETS",
     "POLICY_STATE_DIM",
+    "LANDING_METRIC_NAMES",
     "DEFAULT_MAX_EPISODE_STEPS",
     "TETHER_PRESETS",
     "TELEMETRY_SIGNALS",
@@ -72,6 +73,8 @@ WIND_PRESETS: list[str]
 SENSOR_PRESETS: list[str]
 #: Columns of the reference policy's state per env.
 POLICY_STATE_DIM: int
+#: The landing tasks' numeric metrics (``info["landing"]``, the batch's episode summaries).
+LANDING_METRIC_NAMES: list[str]
 #: The truncation step of each task id with its default options.
 DEFAULT_MAX_EPISODE_STEPS: dict[str, int]
 #: Named tether presets as overrides of the default ``TetherParams`` (``"2mm"``: the paper's
@@ -275,6 +278,7 @@ class BatchEnv:
     def take_episodes(self) -> list[dict[str, Any]]:
         """The summaries of the episodes that ended since the last call (sub-env by sub-env, each
         in the order they ended); empty unless the batch was built with `record_episodes=True`."""
+    def ended_landing(self, i: int) -> dict[str, Any] | None: ...
     def predict_reference(
         self,
         obs: npt.NDArray[np.float32],

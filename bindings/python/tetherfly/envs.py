@@ -23,7 +23,9 @@ from tetherfly import _core
 from tetherfly._config import (
     COORDINATED_FIGURE_EIGHT_ID,
     FIGURE_EIGHT_ID,
+    LANDING_ID,
     TAKEOFF_FIGURE_EIGHT_ID,
+    TAKEOFF_FLY_LAND_ID,
     check_seed,
     draw_seed,
     generator_from_state,
@@ -39,7 +41,9 @@ __all__ = [
     "COORDINATED_FIGURE_EIGHT_ID",
     "EPISODE_OPTION_KEYS",
     "FIGURE_EIGHT_ID",
+    "LANDING_ID",
     "TAKEOFF_FIGURE_EIGHT_ID",
+    "TAKEOFF_FLY_LAND_ID",
     "CoordinatedFigureEightEnv",
     "EnvFactory",
     "EnvState",
@@ -517,10 +521,99 @@ class CoordinatedFigureEightEnv(TetherflyEnv):
     TASK_ID = COORDINATED_FIGURE_EIGHT_ID
 
 
+class LandingEnv(TetherflyEnv):
+    """The landing ``tetherfly/Landing-v1``: fly back from the figure-of-eight and land on the
+    slide's cradle (issue 17).
+
+    ## Description
+
+    The paper (Fagiano et al., IEEE TCST 2017) ends with the landing as "the next major
+    technical bottleneck". Each episode starts at the landing order: the paper's controller has
+    taken off and flown the figure-of-eight for ``landing={"order_after_s": 60}`` seconds, and
+    at its next switch toward p^I the ground station enters its landing mode (the winch reels
+    in under its tension law, the slide catches the aircraft: the station's, not the agent's)
+    and the agent takes over. It must fly the approach and touch down on the rails' deck so that
+    the cradle's latch closes within the touchdown box. The reference policy is the reference
+    landing controller (docs/controller.md, "Reference landing controller").
+
+    ## Action Space
+
+    As ``FigureEight-v1``: ``Box(-1, 1, (3,), float32)``, guidance references or surfaces by
+    ``action_mode``.
+
+    ## Observation Space
+
+    ``Box(low, high, (39,), float32)``: the 31 entries of ``CoordinatedFigureEight-v1`` (the
+    station's tether length, speed, spring compression, tension and the slide's travel and
+    speed included), then the aircraft in the rails' frame:
+
+    | Num | Observation                                                  | Unit | Min  | Max |
+    |-----|--------------------------------------------------------------|------|------|-----|
+    | 31  | along the rails from the cradle's holding point              | m    | -300 | 300 |
+    | 32  | across the rails' axis (+ right of the rails' direction)     | m    | -300 | 300 |
+    | 33  | height above the deck                                        | m    | -5   | 200 |
+    | 34  | velocity relative to the slide, along the rails              | m/s  | -60  | 60  |
+    | 35  | velocity relative to the slide, across the rails             | m/s  | -60  | 60  |
+    | 36  | climb rate                                                   | m/s  | -60  | 60  |
+    | 37  | heading: yaw less the rails' course (pi: against the rails)  | rad  | -pi  | pi  |
+    | 38  | landing ordered (1 from the order on)                        | 1    | 0    | 1   |
+
+    ## Rewards
+
+    The named terms of ``info["reward_terms"]``: ``progress`` toward the cradle, ``altitude``
+    (the error to the reference glide path), ``cross_track`` (within the final), ``tension``,
+    ``tether_length``, ``bank``, ``twist``, ``termination`` and the ``landing`` bonus on the
+    latch. See ``docs/tasks.md``.
+
+    ## Episode End
+
+    Terminated when the landing is decided: landed (latched within the touchdown box, the
+    slide at rest; ``info["is_success"]``), ``hard_landing`` or ``missed_landing``
+    (``info["termination"]``, the sub-cause in ``info["landing"]["cause"]``), or by the flight
+    terminations (stall, envelope, tether limit, twist limit) in the air. Truncated after
+    ``episode_duration_s`` (default 90 s). On the last step ``info["landing"]`` holds the
+    landing's metrics (``_core.LANDING_METRIC_NAMES``).
+
+    ## Arguments
+
+    ``gym.make("tetherfly/Landing-v1", render_mode=None, **options)`` with the keyword options
+    of :class:`TetherflyEnv` and ``landing``: a dict of ``LandingTaskParams`` fields
+    (``order_after_s``, ``touchdown_box``, ``guidance``).
+    """
+
+    TASK_ID = LANDING_ID
+
+
+class TakeoffFlyLandEnv(TetherflyEnv):
+    """The whole cycle ``tetherfly/TakeoffFlyLand-v1``: take off, fly the eight, land.
+
+    ## Description
+
+    From standstill on the slide, as ``TakeoffFigureEight-v1``; at the first switch toward p^I
+    after ``landing={"order_after_s": 60}`` seconds the landing is ordered and the episode goes
+    on as ``Landing-v1``. The reference policy is the paper's controller, then the reference
+    landing controller.
+
+    ## Spaces, rewards, episode end
+
+    As ``Landing-v1`` (39 observation entries; before the order the figure-of-eight's reward
+    terms, after it the landing's). Truncated after ``episode_duration_s`` (default 180 s).
+
+    ## Arguments
+
+    ``gym.make("tetherfly/TakeoffFlyLand-v1", render_mode=None, **options)`` with the keyword
+    options of :class:`LandingEnv`.
+    """
+
+    TASK_ID = TAKEOFF_FLY_LAND_ID
+
+
 _ENV_CLASSES: dict[str, type[TetherflyEnv]] = {
     FIGURE_EIGHT_ID: FigureEightEnv,
     TAKEOFF_FIGURE_EIGHT_ID: TakeoffFigureEightEnv,
     COORDINATED_FIGURE_EIGHT_ID: CoordinatedFigureEightEnv,
+    LANDING_ID: LandingEnv,
+    TAKEOFF_FLY_LAND_ID: TakeoffFlyLandEnv,
 }
 
 
@@ -548,6 +641,10 @@ make_figure_eight = _TimeLimitedEntryPoint(FigureEightEnv)
 make_takeoff_figure_eight = _TimeLimitedEntryPoint(TakeoffFigureEightEnv)
 #: The entry point of ``tetherfly/CoordinatedFigureEight-v1``.
 make_coordinated_figure_eight = _TimeLimitedEntryPoint(CoordinatedFigureEightEnv)
+#: The entry point of ``tetherfly/Landing-v1``.
+make_landing = _TimeLimitedEntryPoint(LandingEnv)
+#: The entry point of ``tetherfly/TakeoffFlyLand-v1``.
+make_takeoff_fly_land = _TimeLimitedEntryPoint(TakeoffFlyLandEnv)
 
 
 class EnvFactory:

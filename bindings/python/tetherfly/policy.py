@@ -2,8 +2,9 @@
 
 The controller runs in Rust (``tetherfly._core.ReferencePolicy``) on the task's observation only:
 it sees what the agent sees, nothing of the simulator's internal state. Its high level keeps a
-small state per environment (phase, active target, turn latch), carried in the ``state`` array
-that ``predict`` takes and returns, like a recurrent SB3 policy's hidden state.
+small state per environment (phase, active target, turn latch; in the landing tasks the landing
+guidance's memory too), carried in the ``state`` array that ``predict`` takes and returns, like
+a recurrent SB3 policy's hidden state.
 """
 
 from __future__ import annotations
@@ -18,7 +19,8 @@ from tetherfly._core import ParameterError
 
 __all__ = ["STATE_DIM", "BatchPolicy", "ReferencePolicy"]
 
-#: Width of the controller state per environment (phase code, target code, turn-latch code).
+#: Width of the controller state per environment: the paper's high level (phase code, target
+#: code, turn-latch code), then the landing guidance's memory (zeros before a landing order).
 STATE_DIM = _core.POLICY_STATE_DIM
 
 #: A batched policy, as the benchmark and the RLlib adapter run them: ``(obs (n, obs_dim),

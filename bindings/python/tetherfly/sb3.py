@@ -281,6 +281,10 @@ class TetherflySB3VecEnv(VecEnv):
             info = infos[i]
             info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
             info["terminal_observation"] = core.final_obs[i].copy()
+            landing = core.ended_landing(int(i))
+            if landing is not None:
+                info["is_success"] = landing["outcome"] == "landed"
+                info["landing"] = landing
             self.reset_infos[i] = {}
         if report is not None:
             for i in np.flatnonzero(report.redrawn | report.failed):

@@ -36,7 +36,9 @@ from tetherfly._batch import (
 from tetherfly._config import (
     COORDINATED_FIGURE_EIGHT_ID,
     FIGURE_EIGHT_ID,
+    LANDING_ID,
     TAKEOFF_FIGURE_EIGHT_ID,
+    TAKEOFF_FLY_LAND_ID,
     SeedStreams,
     generator_from_state,
     generator_state,
@@ -261,7 +263,7 @@ class TetherflyGymVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         else:
             phases = np.full(self.num_envs, None, dtype=object)
             phases[mask] = _PHASES[core.phase[mask]]
-        return {
+        infos: dict[str, Any] = {
             "reward_terms": terms,
             "_reward_terms": mask.copy(),
             "termination": causes,
@@ -277,6 +279,14 @@ class TetherflyGymVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             "active_zone": chosen(core.active_zone.astype(np.int64)),
             "_active_zone": mask.copy(),
         }
+        # A landing task's last step adds the landing's figures, as the single env's info.
+        ended = mask & (core.terminated | core.truncated)
+        for i in np.flatnonzero(ended):
+            landing = core.ended_landing(int(i))
+            if landing is not None:
+                single = {"is_success": landing["outcome"] == "landed", "landing": landing}
+                infos = self._add_info(infos, single, int(i))
+        return infos
 
     def set_episode_options(
         self, options: dict[str, Any] | None, indices: int | list[int] | None = None
@@ -393,3 +403,15 @@ class CoordinatedFigureEightVectorEnv(TetherflyGymVectorEnv):
     """``tetherfly/CoordinatedFigureEight-v1`` as a native vector environment."""
 
     TASK_ID = COORDINATED_FIGURE_EIGHT_ID
+
+
+class LandingVectorEnv(TetherflyGymVectorEnv):
+    """``tetherfly/Landing-v1`` as a native vector environment."""
+
+    TASK_ID = LANDING_ID
+
+
+class TakeoffFlyLandVectorEnv(TetherflyGymVectorEnv):
+    """``tetherfly/TakeoffFlyLand-v1`` as a native vector environment."""
+
+    TASK_ID = TAKEOFF_FLY_LAND_ID

@@ -45,8 +45,8 @@ pub use pool::{CALLER_SPIN_S, WorkerPool};
 use crate::error::ParamError;
 use crate::task::PolicyState;
 use crate::task::{
-    ActionValue, MAX_ACTION_DIM, ReferencePolicy, TaskEnv, TaskEnvSnapshot, TaskError, TaskParams,
-    check_action,
+    ActionValue, LandingMetrics, MAX_ACTION_DIM, ReferencePolicy, TaskEnv, TaskEnvSnapshot,
+    TaskError, TaskParams, check_action,
 };
 use outputs::Record;
 use slot::{Slot, Status, step_slot};
@@ -219,6 +219,7 @@ impl BatchEnv {
             reset_seed: None,
             episode_return: 0.0,
             episodes: Vec::new(),
+            ended_landing: None,
         };
         let mut slots = Vec::with_capacity(num_envs);
         // The parameters are validated once; the other sub-envs are copies with their own
@@ -277,6 +278,12 @@ impl BatchEnv {
     /// Sub-env `i` (read access: telemetry, episode seed, for viewers and tests).
     pub fn env(&self, i: usize) -> Option<&TaskEnv> {
         self.slots.get(i).map(|s| &s.env)
+    }
+
+    /// A landing task's metrics of the episode that sub-env `i` ended in the last step (`None`
+    /// if it did not end one, or the task does not land).
+    pub fn ended_landing(&self, i: usize) -> Option<&LandingMetrics> {
+        self.slots.get(i)?.ended_landing.as_ref()
     }
 
     /// Whether `n` sub-envs are worth the pool's threads (a 1-thread pool stays serial anyway).

@@ -4,7 +4,7 @@
 use super::EpisodeSummary;
 use super::outputs::Record;
 use crate::controller::Target;
-use crate::task::{StepOutcome, TaskEnv, TaskError, TerminationCause};
+use crate::task::{LandingMetrics, StepOutcome, TaskEnv, TaskError, TerminationCause};
 
 /// Where a sub-env stands between calls.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,6 +38,9 @@ pub(super) struct Slot {
     pub(super) episode_return: f64,
     /// Its ended episodes since the last [`BatchEnv::take_episodes`] (when recording).
     pub(super) episodes: Vec<EpisodeSummary>,
+    /// A landing task's metrics of the episode that ended in the last step (taken before the
+    /// SAME_STEP autoreset).
+    pub(super) ended_landing: Option<LandingMetrics>,
 }
 
 impl Slot {
@@ -81,7 +84,7 @@ impl Slot {
                 start_s: self.env.episode_start_s().unwrap_or_default(),
                 end_s: out.t_s,
                 metrics,
-                landing: self.env.landing_metrics(),
+                landing: self.ended_landing.clone(),
             });
         }
     }
@@ -135,6 +138,7 @@ pub(super) fn step_slot(
     final_row: &mut [f32],
 ) -> Result<(), TaskError> {
     slot.reset_failed_now = false;
+    slot.ended_landing = None;
     if slot.status == Status::Ended {
         // NEXT_STEP: the pending reset replaces this step (the action is ignored).
         let failed = !slot.reset(reset_seed, row);
@@ -150,6 +154,7 @@ pub(super) fn step_slot(
         row.copy_from_slice(slot.env.observation());
         return Ok(());
     }
+    slot.ended_landing = slot.env.landing_metrics();
     slot.log_episode(index, &outcome, truncated);
     slot.status = Status::Ended;
     if same_step {

@@ -73,6 +73,15 @@ impl TaskKind {
         }
     }
 
+    /// Default decision period (s) of the kind: 0.1 s for the figure-of-eight tasks; 0.02 s,
+    /// the on-board controller's own period, for the landing tasks: the deck is 0.4 s of
+    /// flight long (4.8 m at 12 m/s), and the reference landing guidance, designed at 50 Hz
+    /// (its lateral and vertical state feedback), diverges on the approach when its references
+    /// are held for 0.1 s (measured: an `envelope` termination in calm air, the line at 650 N).
+    pub fn default_decision_period_s(self) -> f64 {
+        if self.lands() { CONTROL_PERIOD_S } else { 0.1 }
+    }
+
     /// The kinds with a landing.
     pub fn lands(self) -> bool {
         matches!(self, TaskKind::Landing | TaskKind::TakeoffFlyLand)
@@ -150,7 +159,8 @@ pub struct TaskParams {
     /// The wind of each episode. (default: random)
     pub wind: WindSpec,
     /// Time between two agent decisions (s): a multiple of the 0.02 s control period, in
-    /// [0.02, 1.0]. (default: 0.1)
+    /// [0.02, 1.0]. (default: 0.1; 0.02 for the landing tasks,
+    /// [`TaskKind::default_decision_period_s`])
     pub decision_period_s: f64,
     /// Append the ground station's tether length, tether speed and spring compression to the
     /// observation. (default: false, the paper's decoupled design; implied by `coordinated`)
@@ -202,7 +212,7 @@ impl TaskParams {
             action_mode: ActionMode::Guidance,
             plant: PlantKind::SixDof,
             wind: WindSpec::Random,
-            decision_period_s: 0.1,
+            decision_period_s: kind.default_decision_period_s(),
             observe_ground_station: false,
             coordinated: false,
             reel_speed_action: ReelSpeedAction::Commanded,
@@ -427,14 +437,6 @@ impl TaskParams {
                          altitude within {MAX_TAKEOFF_S} s",
                         MAX_TAKEOFF_S - 10.0
                     ),
-                ));
-            }
-            TaskKind::TakeoffFlyLand if self.landing.order_after_s >= self.episode_duration_s => {
-                return Err(ParamError::derived(
-                    "landing.order_after_s",
-                    self.landing.order_after_s,
-                    "before the end of the episode",
-                    &[("episode_duration_s", self.episode_duration_s)],
                 ));
             }
             TaskKind::TakeoffFigureEight | TaskKind::TakeoffFlyLand

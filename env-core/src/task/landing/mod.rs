@@ -30,7 +30,8 @@ use crate::sim::{SimParams, Simulation};
 pub struct LandingTaskParams {
     /// Earliest landing order (s since standstill): the order comes at the first switch to p^I
     /// (eq. 29) after it. Landing-v1: the reset's paper controller flies the figure-of-eight so
-    /// long; TakeoffFlyLand-v1: the agent does. (default: 60, `landing::CycleParams`'s)
+    /// long; TakeoffFlyLand-v1: the agent does (an episode shorter than that never lands).
+    /// (default: 60, `landing::CycleParams`'s)
     pub order_after_s: f64,
     /// When a landing counts as landed, hard or missed.
     pub touchdown_box: TouchdownBox,

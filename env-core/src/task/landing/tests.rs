@@ -18,7 +18,8 @@ fn the_landing_ids_configure_their_kind_and_their_observation() {
         assert_eq!(spec.action_dim(), 3);
         assert!(spec.termination_causes.contains(&"missed_landing"));
         // The landing's terms widen the step's bound: the latch bonus and the cross-track.
-        let other = TaskSpec::new(&task_config(FIGURE_EIGHT_ID, "{}").unwrap()).unwrap();
+        let same_period = format!(r#"{{"decision_period_s": {}}}"#, p.decision_period_s);
+        let other = TaskSpec::new(&task_config(FIGURE_EIGHT_ID, &same_period).unwrap()).unwrap();
         let w = &p.reward;
         let extra = w.landing_bonus + w.cross_track_per_m_s * 200.0 * p.decision_period_s;
         assert!((spec.reward_bound - other.reward_bound - extra).abs() < 1e-9);
@@ -42,7 +43,7 @@ fn bad_landing_options_are_named() {
         (LANDING_ID, r#"{"plant": "simplified"}"#, "plant"),
         (
             TAKEOFF_FLY_LAND_ID,
-            r#"{"landing": {"order_after_s": 200}}"#,
+            r#"{"landing": {"order_after_s": 4000}}"#,
             "landing.order_after_s",
         ),
         (
