@@ -135,7 +135,8 @@ def test_no_two_episodes_of_a_scenario_are_identical(suite):
         logs = []
         for g in sc["groups"]:
             opts = {**g["options"], "episode_duration_s": 6.0}
-            logs += bm.run_group(bm.TASKS["figure-eight"], opts, g["seeds"], None)
+            task = bm.TASKS[bm.SUITE_TASKS.get(suite, "figure-eight")]
+            logs += bm.run_group(task, opts, g["seeds"], None)
         assert len(logs) == suites.EPISODES_PER_SCENARIO
         for a, b in itertools.combinations(logs, 2):
             n = min(len(a.t_s), len(b.t_s))

@@ -6,6 +6,7 @@ The cycle's own reproduction is the core's test (env-core/tests/task_landing.rs)
 
 from __future__ import annotations
 
+import copy
 import math
 from typing import Any
 
@@ -137,3 +138,27 @@ def test_bad_landing_options_name_the_field_value_and_allowed(field: str, value:
 def test_the_landing_tasks_refuse_what_cannot_land(bad: dict[str, Any]) -> None:
     with pytest.raises(tetherfly.ParameterError, match=next(iter(bad))):
         gym.make(tetherfly.LANDING_ID, **bad)
+
+
+def test_the_landing_suite_reports_the_landing_metrics() -> None:
+    from tetherfly import benchmark as bm
+
+    suite = bm.SUITES["landing"]
+    assert [sc["name"] for sc in suite] == [
+        *(sc["name"] for sc in bm.SUITES["paper"]),
+        *(sc["name"] for sc in bm.SUITES["hard"]),
+    ]
+    # Two calm episodes with ideal sensors: the reference lands them.
+    calm = copy.deepcopy(suite[0])
+    calm["groups"][0]["seeds"] = calm["groups"][0]["seeds"][:2]
+    calm["groups"][0]["options"]["sensors"] = "ideal"
+    res = bm.evaluate("reference", [calm], "landing", reps=200)
+    assert res["task"] == tetherfly.LANDING_ID
+    total = res["total"]
+    assert total["successes"] == 2 and total["landing_outcomes"] == {"landed": 2}
+    lateral = total["landing_metrics"]["lateral_error_m"]
+    assert lateral["n"] == 2 and lateral["iqm"] < 0.1
+    assert total["landing_metrics"]["time_to_land_s"]["n"] == 2
+    table = bm.format_table(res)
+    assert "lat m" in table and "cyc/min" not in table
+    assert all(math.isfinite(e["sink_speed_m_s"]) for e in res["episodes"])

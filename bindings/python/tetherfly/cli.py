@@ -150,13 +150,13 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument(
         "--suite",
         default="paper",
-        help="suite: paper, hard, coordinated or coordinated-decoupled (default: paper)",
+        help="suite: paper, hard, coordinated, coordinated-decoupled or landing (default: paper)",
     )
     ev.add_argument(
         "--task",
-        default="figure-eight",
-        choices=("figure-eight", "takeoff", "coordinated"),
-        help="task (default: figure-eight)",
+        default=None,
+        choices=("figure-eight", "takeoff", "coordinated", "landing", "takeoff-fly-land"),
+        help="task (default: the suite's: landing for the landing suite, else figure-eight)",
     )
     ev.add_argument(
         "--out",

@@ -10,8 +10,10 @@
 //! leg goes ("exit the eight at the right point").
 
 mod criteria;
+mod judge;
 
 pub use criteria::TouchdownBox;
+pub use judge::{JudgedState, LandingJudge};
 
 use serde::{Deserialize, Serialize};
 
@@ -21,7 +23,6 @@ use crate::controller::{
 };
 use crate::error::{Error, ParamError, check_range};
 use crate::measurements::OnboardMeasurements;
-use crate::metrics::shape::percentile;
 use crate::mission::{MissionEvents, MissionLog, MissionParams, SampledSystem};
 use crate::sim::{Contact, PlantKind, Simulation};
 use crate::telemetry::{Guidance, Record, line_points};
@@ -170,16 +171,10 @@ pub struct Cycle {
     guidance: LandingGuidance,
     low: LowLevelController,
     order_after_s: f64,
-    touchdown_box: TouchdownBox,
     landing: bool,
     last: Guidance,
     events: MissionEvents,
-    outcome: Option<LandingOutcome>,
-    cause: Option<String>,
-    tensions_n: Vec<f64>,
-    slack_max_m: f64,
-    final_slack_max_m: f64,
-    unlatched_rest_s: f64,
+    judge: LandingJudge,
 }
 
 impl Cycle {
@@ -209,16 +204,10 @@ impl Cycle {
             guidance: LandingGuidance::new(&p.landing_params(), &c.low)?,
             low: LowLevelController::new(&c.low)?,
             order_after_s: p.landing_order_after_s,
-            touchdown_box: p.touchdown_box,
             landing: false,
             last: Guidance::default(),
             events: MissionEvents::default(),
-            outcome: None,
-            cause: None,
-            tensions_n: Vec::new(),
-            slack_max_m: 0.0,
-            final_slack_max_m: 0.0,
-            unlatched_rest_s: 0.0,
+            judge: LandingJudge::new(p.touchdown_box),
         })
     }
 
@@ -232,7 +221,7 @@ impl Cycle {
     }
 
     pub fn outcome(&self) -> Option<LandingOutcome> {
-        self.outcome
+        self.judge.outcome()
     }
 
     /// The guidance of the last sample (for records).
@@ -275,7 +264,7 @@ impl Cycle {
         };
         self.system.hold(inputs)?;
         self.events.plant = *self.sim().events();
-        if self.landing && self.outcome.is_none() {
+        if self.landing {
             self.judge();
         }
         Ok(())
@@ -306,75 +295,24 @@ impl Cycle {
         }
     }
 
-    /// The landing's verdict after a sample, and the approach's line statistics.
+    /// The landing's verdict after a sample ([`LandingJudge`]): the short final and the final
+    /// are the guidance's phases.
     fn judge(&mut self) {
         let sim = self.system.sim();
-        let Some(ev) = sim.landing_events().copied() else {
-            return;
-        };
-        let slack = (sim.ground_station().free_length_m() - sim.tether().distance_m).max(0.0);
-        if ev.touchdown.is_none() {
-            self.tensions_n.push(sim.tether().tension_n);
-            self.slack_max_m = self.slack_max_m.max(slack);
-            if matches!(self.last.phase, Phase::LandingFinal | Phase::LandingFlare) {
-                self.final_slack_max_m = self.final_slack_max_m.max(slack);
-            }
-        }
-        let verdict = |o: LandingOutcome, cause: &str| Some((o, Some(cause.to_string())));
-        let decided = if ev.side_strike_s.is_some() {
-            verdict(LandingOutcome::MissedLanding, "side_strike")
-        } else if let Some(td) = ev.touchdown
-            && let Some(limit) = self.touchdown_box.violation(&td, ev.peak_normal_n)
-        {
-            verdict(LandingOutcome::HardLanding, limit)
-        } else if sim.contact() == Contact::Crashed {
-            verdict(LandingOutcome::MissedLanding, "ground_contact")
-        } else if sim.latched() {
-            (sim.ground_station().slide_speed_m_s().abs() < AT_REST_M_S)
-                .then_some((LandingOutcome::Landed, None))
-        } else {
-            let along = sim.deck_position().unwrap_or_default();
-            let resting = ev.touchdown.is_some() && sim.plant().velocity_ned_m_s().norm() < 0.5;
-            self.unlatched_rest_s = if resting {
-                self.unlatched_rest_s + CONTROL_PERIOD_S
-            } else {
-                0.0
-            };
-            // The rails' start lies one slide travel behind the cradle's waiting point.
-            let rails_start = -sim.ground_station().slide_position_m();
-            let short_final = matches!(
+        let at = JudgedState {
+            along_m: sim.deck_position().unwrap_or_default().along_m,
+            short_final: matches!(
                 self.last.phase,
                 Phase::LandingFinal | Phase::LandingFlare | Phase::LandingRollout
-            );
-            if short_final && along.along_m < rails_start - OVERRUN_M {
-                verdict(LandingOutcome::MissedLanding, "overrun")
-            } else if self.unlatched_rest_s >= UNLATCHED_REST_S {
-                verdict(LandingOutcome::MissedLanding, "unlatched_rest")
-            } else {
-                None
-            }
+            ),
+            in_final: matches!(self.last.phase, Phase::LandingFinal | Phase::LandingFlare),
         };
-        if let Some((o, cause)) = decided {
-            self.outcome = Some(o);
-            self.cause = cause;
-        }
+        self.judge.judge(sim, &at);
     }
 
     /// The landing's figures so far.
     pub fn report(&self) -> LandingReport {
-        let ev = self.sim().landing_events().copied().unwrap_or_default();
-        let ordered = self.landing;
-        LandingReport {
-            outcome: self.outcome,
-            cause: self.cause.clone(),
-            events: ev,
-            time_to_land_s: ev.latch.zip(ev.order_s).map(|(l, o)| l.t_s - o),
-            approach_tension_p50_n: percentile(self.tensions_n.clone(), 0.5),
-            approach_tension_p95_n: percentile(self.tensions_n.clone(), 0.95),
-            approach_tension_max_n: self.tensions_n.iter().copied().reduce(f64::max),
-            approach_slack_max_m: ordered.then_some(self.slack_max_m),
-            final_slack_max_m: ordered.then_some(self.final_slack_max_m),
-        }
+        self.judge.report(self.sim())
     }
 
     /// The current state as a log record.

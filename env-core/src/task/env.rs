@@ -464,7 +464,7 @@ impl TaskEnv {
         let on_deck = landing.is_some() && at_touchdown(sim);
         if let Some(l) = landing {
             let at = l.frame.signals(sim, &truth);
-            match l.judge.judge(sim, &at) {
+            match l.judge(sim, &at) {
                 Some(LandingOutcome::Landed) => {
                     acc.landed = true;
                     return None;

@@ -41,8 +41,8 @@ pub use env::{
     EpisodeLog, MAX_RESET_ATTEMPTS, MAX_TAKEOFF_S, StepOutcome, TaskEnv, TaskEnvSnapshot,
 };
 pub use landing::{
-    CradleFrame, CradleSignals, LANDING_METRIC_NAMES, LandingJudge, LandingMetrics,
-    LandingTaskParams,
+    CradleFrame, CradleSignals, LANDING_METRIC_NAMES, LandingMetrics, LandingTaskParams,
+    OVERRUN_HEIGHT_M,
 };
 pub use observation::{
     IDX_CRADLE_ALONG, IDX_LANDING_ORDERED, IDX_SLIDE_POSITION, IDX_SLIDE_SPEED,

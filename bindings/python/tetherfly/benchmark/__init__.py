@@ -22,7 +22,14 @@ The definitions, the rules and the seed ranges are in ``docs/benchmark.md``.
 
 from __future__ import annotations
 
-from tetherfly.benchmark.metrics import METRICS, METRICS_BY_KEY, EpisodeLog, Metric, episode_row
+from tetherfly.benchmark.metrics import (
+    LANDING_METRICS,
+    METRICS,
+    METRICS_BY_KEY,
+    EpisodeLog,
+    Metric,
+    episode_row,
+)
 from tetherfly.benchmark.plots import plot_comparison, plot_profiles, policy_colors
 from tetherfly.benchmark.policies import (
     LoadedPolicy,
@@ -35,6 +42,7 @@ from tetherfly.benchmark.policies import (
 from tetherfly.benchmark.provenance import provenance_record
 from tetherfly.benchmark.report import (
     IMPROVEMENT_METRICS,
+    LANDING_TABLE_METRICS,
     README_METRICS,
     TABLE_METRICS,
     format_cell,
@@ -61,6 +69,7 @@ from tetherfly.benchmark.suites import (
     METRICS_VERSION,
     PROTOCOL_SEMVER,
     README_SUITES,
+    SUITE_TASKS,
     SUITES,
     TASKS,
     get_suite,
@@ -73,6 +82,8 @@ __all__ = [
     "DEFAULT_REPS",
     "HELD_OUT_SEED_START",
     "IMPROVEMENT_METRICS",
+    "LANDING_METRICS",
+    "LANDING_TABLE_METRICS",
     "METRICS",
     "METRICS_BY_KEY",
     "METRICS_VERSION",
@@ -80,6 +91,7 @@ __all__ = [
     "README_METRICS",
     "README_SUITES",
     "SUITES",
+    "SUITE_TASKS",
     "TABLE_METRICS",
     "TASKS",
     "BatchPolicy",

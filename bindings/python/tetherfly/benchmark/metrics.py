@@ -18,10 +18,18 @@ import numpy as np
 
 def episode_row(summary: dict[str, Any]) -> dict[str, Any]:
     """The benchmark's row of one episode from the core's summary (``take_episodes()``):
-    ``success`` (reached the time limit without termination), ``termination`` and every
-    flight metric, an undefined one (the flight did not get that far) as NaN."""
+    ``success`` (reached the time limit without termination; in a landing task, landed),
+    ``termination`` and every flight metric, an undefined one (the flight did not get that
+    far) as NaN; in a landing task also ``landing_outcome``, ``landing_cause`` and the landing
+    metrics (:data:`LANDING_METRICS`, NaN where undefined)."""
     metrics = {k: (math.nan if v is None else v) for k, v in summary["metrics"].items()}
-    return {"success": bool(summary["success"]), "termination": summary["termination"], **metrics}
+    row = {"success": bool(summary["success"]), "termination": summary["termination"], **metrics}
+    landing = summary.get("landing")
+    if landing is not None:
+        row["landing_outcome"] = landing["outcome"]
+        row["landing_cause"] = landing["cause"]
+        row.update({m.key: float(landing[m.key]) for m in LANDING_METRICS})
+    return row
 
 
 @dataclass
@@ -110,4 +118,34 @@ METRICS = (
         "twist_max_abs_turns", "largest |tether twist|", "|twist| max", "turns", "{:.2f}", "lower"
     ),
 )
-METRICS_BY_KEY = {m.key: m for m in METRICS}
+#: The landing tasks' metrics (the core's ``LANDING_METRIC_NAMES`` but ``landed``, which is the
+#: success column), from the core's landing report. The statistics aggregate each over every
+#: episode where it is defined (the touchdown's figures: every episode that touched the deck;
+#: the time to land: the landed ones), not over the successes only: in the winds where the
+#: reference seldom lands, how it fails is the point.
+LANDING_METRICS = (
+    Metric("lateral_error_m", "|lateral error| at touchdown", "lat m", "m", "{:.2f}", "lower"),
+    Metric(
+        "longitudinal_error_m", "longitudinal error at touchdown", "long m", "m", "{:+.2f}", "zero"
+    ),
+    Metric("sink_speed_m_s", "sink speed at touchdown", "sink m/s", "m/s", "{:.2f}", "lower"),
+    Metric(
+        "relative_speed_m_s", "speed relative to the slide", "v rel m/s", "m/s", "{:.1f}", "lower"
+    ),
+    Metric("touchdown_roll_rad", "roll at touchdown", "roll rad", "rad", "{:+.3f}", "zero"),
+    Metric("touchdown_pitch_rad", "pitch at touchdown", "pitch rad", "rad", "{:+.3f}"),
+    Metric(
+        "touchdown_heading_error_rad",
+        "heading error at touchdown",
+        "hdg rad",
+        "rad",
+        "{:+.3f}",
+        "zero",
+    ),
+    Metric("approach_tension_p50_n", "approach tension, median", "T50 N", "N", "{:.1f}", "lower"),
+    Metric("approach_tension_p95_n", "approach tension, p95", "T95 N", "N", "{:.1f}", "lower"),
+    Metric("approach_tension_max_n", "approach tension, max", "Tmax N", "N", "{:.0f}", "lower"),
+    Metric("approach_slack_max_m", "largest approach slack", "slack m", "m", "{:.1f}"),
+    Metric("time_to_land_s", "time from the order to the latch", "t land s", "s", "{:.1f}"),
+)
+METRICS_BY_KEY = {m.key: m for m in (*METRICS, *LANDING_METRICS)}

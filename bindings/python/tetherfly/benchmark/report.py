@@ -73,9 +73,25 @@ def format_success(row: dict[str, Any]) -> str:
     )
 
 
+#: The metric columns of a landing task's tables (``LANDING_METRICS``, over every episode where
+#: defined).
+LANDING_TABLE_METRICS = (
+    "lateral_error_m",
+    "longitudinal_error_m",
+    "sink_speed_m_s",
+    "relative_speed_m_s",
+    "touchdown_roll_rad",
+    "touchdown_heading_error_rad",
+    "approach_tension_p95_n",
+    "approach_tension_max_n",
+    "time_to_land_s",
+)
+
+
 def metric_cell(row: dict[str, Any], key: str) -> str:
-    """The IQM cell of metric ``key`` in a summary row."""
-    stat = row["metrics"][key]
+    """The IQM cell of metric ``key`` in a summary row (a landing metric from its
+    ``landing_metrics``)."""
+    stat = row.get("landing_metrics", {}).get(key) or row["metrics"][key]
     return format_interval(stat["iqm"], stat["ci"], METRICS_BY_KEY[key].fmt)
 
 
@@ -83,8 +99,15 @@ def _header(key: str) -> str:
     return METRICS_BY_KEY[key].header
 
 
+def _columns(results: dict[str, Any], metrics: tuple[str, ...]) -> tuple[str, ...]:
+    """The landing columns for a landing task's results given the default columns."""
+    lands = "landing_metrics" in results["total"]
+    return LANDING_TABLE_METRICS if lands and metrics == TABLE_METRICS else metrics
+
+
 def table_rows(results: dict[str, Any], metrics: tuple[str, ...] = TABLE_METRICS) -> list[list]:
     """The cells of one policy's table: a header, one row per scenario, the total."""
+    metrics = _columns(results, metrics)
     out = [["scenario", "success", *(_header(k) for k in metrics)]]
     for row in [*results["scenarios"], results["total"]]:
         out.append([row["scenario"], format_success(row), *(metric_cell(row, k) for k in metrics)])
@@ -108,6 +131,8 @@ def comparison_rows(
     comparison: dict[str, Any], metrics: tuple[str, ...] = TABLE_METRICS
 ) -> list[list[str]]:
     """One row per policy: its totals over the suite."""
+    first = next(iter(comparison["policies"].values()), None)
+    metrics = _columns(first, metrics) if first is not None else metrics
     out = [["policy", "runs", "success", *(_header(k) for k in metrics)]]
     for label, res in comparison["policies"].items():
         total = res["total"]

@@ -31,6 +31,7 @@ from tetherfly.benchmark.stats import summarize as summarize_episodes
 from tetherfly.benchmark.suites import (
     METRICS_VERSION,
     PROTOCOL_SEMVER,
+    SUITE_TASKS,
     TASKS,
     get_suite,
     model_version,
@@ -129,7 +130,11 @@ def run_group(
     return logs
 
 
-def _task_id(task: str) -> str:
+def _task_id(task: str | None, suite: str | list[dict[str, Any]]) -> str:
+    """The id of ``task`` (a name of ``TASKS`` or an id); None: the suite's own task
+    (``SUITE_TASKS``), else ``figure-eight``."""
+    if task is None:
+        task = SUITE_TASKS.get(suite, "figure-eight") if isinstance(suite, str) else "figure-eight"
     task_id = TASKS.get(task, task)
     if task_id not in _core.TASK_IDS:
         raise ParameterError(f"task: unknown value {task!r}; allowed: {', '.join(TASKS)}")
@@ -188,7 +193,7 @@ def _load_runs(
 def evaluate(
     policy: Any = "reference",
     suite: str | list[dict[str, Any]] = "paper",
-    task: str = "figure-eight",
+    task: str | None = None,
     *,
     algo: str | None = None,
     action_mode: str | None = None,
@@ -200,7 +205,8 @@ def evaluate(
     reps: int = DEFAULT_REPS,
 ) -> dict[str, Any]:
     """Runs ``suite`` (a name of ``SUITES`` or a list of scenarios) on ``task``
-    (``"figure-eight"``, ``"takeoff"`` or an env id) with ``policy``: one policy (any kind of
+    (a name of ``TASKS`` or an env id; default: the suite's, ``SUITE_TASKS``, else
+    ``"figure-eight"``) with ``policy``: one policy (any kind of
     :func:`tetherfly.benchmark.load_policy`) or a list of them, the training runs (seeds) of
     one algorithm. ``action_mode`` overrides the task's (default: the one the model's training
     recorded, else the task's); ``vecnormalize``: the observation statistics of an SB3 model.
@@ -208,7 +214,7 @@ def evaluate(
     Returns the protocol, the provenance, the statistics per scenario and in total
     (:mod:`.stats`), every episode's metrics and, with ``keep_logs``, the ``EpisodeLog``
     objects under ``"logs"`` (not JSON)."""
-    task_id = _task_id(task)
+    task_id = _task_id(task, suite)
     scenarios = get_suite(suite)
     groups = [g for sc in scenarios for g in sc["groups"]]
     if not groups:
@@ -288,7 +294,7 @@ def evaluate(
 def compare(
     policies: Mapping[str, Any] | Sequence[Any],
     suite: str | list[dict[str, Any]] = "paper",
-    task: str = "figure-eight",
+    task: str | None = None,
     *,
     reference: Any = "reference",
     keep_logs: bool = False,

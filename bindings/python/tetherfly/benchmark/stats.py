@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from tetherfly.benchmark.metrics import METRICS, Metric
+from tetherfly.benchmark.metrics import LANDING_METRICS, METRICS, Metric
 
 #: Coverage of every interval.
 CONFIDENCE = 0.95
@@ -232,6 +232,19 @@ def summary_row(
         if e["termination"] is not None:
             causes[e["termination"]] = causes.get(e["termination"], 0) + 1
     row["terminations"] = causes
+    if episodes and "landing_outcome" in episodes[0]:
+        row["landing_metrics"] = {}
+        for m in LANDING_METRICS:
+            values = [np.asarray([e[m.key] for e in s], dtype=float) for s in strata]
+            row["landing_metrics"][m.key] = iqm_interval(
+                [v[np.isfinite(v)] for v in values], reps, seed
+            )
+        outcomes: dict[str, int] = {}
+        for e in episodes:
+            key = "/".join(x for x in (e["landing_outcome"], e["landing_cause"]) if x)
+            key = key or "undecided"
+            outcomes[key] = outcomes.get(key, 0) + 1
+        row["landing_outcomes"] = outcomes
     return row
 
 

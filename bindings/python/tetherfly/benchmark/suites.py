@@ -21,7 +21,9 @@ from tetherfly import _core
 from tetherfly._config import (
     COORDINATED_FIGURE_EIGHT_ID,
     FIGURE_EIGHT_ID,
+    LANDING_ID,
     TAKEOFF_FIGURE_EIGHT_ID,
+    TAKEOFF_FLY_LAND_ID,
     task_config,
 )
 from tetherfly._core import ParameterError
@@ -30,16 +32,20 @@ from tetherfly.benchmark.seeds import held_out
 #: Semantic version of the protocol: the major version changes when a suite or a metric
 #: changes meaning, the minor one when one is added. The content hash in ``protocol_version()``
 #: changes with any edit of the suites, the metrics' version or the model whatever this says.
-PROTOCOL_SEMVER = "2.1.0"
+PROTOCOL_SEMVER = "2.2.0"
 #: Version of the metric definitions and of their aggregation rules (docs/benchmark.md).
-METRICS_VERSION = 4
+METRICS_VERSION = 5
 
 #: The tasks a suite runs on, by the name ``evaluate`` and the CLI take.
 TASKS = {
     "figure-eight": FIGURE_EIGHT_ID,
     "takeoff": TAKEOFF_FIGURE_EIGHT_ID,
     "coordinated": COORDINATED_FIGURE_EIGHT_ID,
+    "landing": LANDING_ID,
+    "takeoff-fly-land": TAKEOFF_FLY_LAND_ID,
 }
+#: The task a suite runs on when none is given (the others: ``figure-eight``).
+SUITE_TASKS = {"landing": "landing"}
 #: Episodes per scenario: the paper's 14 flights per condition (Sec. IV).
 EPISODES_PER_SCENARIO = 14
 #: The ``hard`` suite's scenarios and the core's stronger presets they fly in (mean winds beyond
@@ -136,17 +142,28 @@ def _coordinated(
     """``scenarios`` as the coordinated system flies them (the option ``coordinated`` on
     whichever task runs them, ``reel_speed_action`` as given), on their own held-out seeds:
     the seeds of ``scenarios`` shifted by ``offset``."""
-    out = copy.deepcopy(scenarios)
+    out = _shifted(scenarios, offset)
     for scenario in out:
         for group in scenario["groups"]:
             group["options"].update(coordinated=True, reel_speed_action=reel_speed_action)
-            group["seeds"] = [s + offset for s in group["seeds"]]
     return out
 
 
 #: The coordinated suites' seeds: the paper's and the hard suites' shifted by this (held out,
 #: disjoint from theirs, which use offsets below 8000).
 COORDINATED_SEED_OFFSET = 10_000
+#: The landing suite's seeds: the paper's and the hard suites' shifted by this (disjoint from
+#: the coordinated ones, below 18000).
+LANDING_SEED_OFFSET = 20_000
+
+
+def _shifted(scenarios: list[dict[str, Any]], offset: int) -> list[dict[str, Any]]:
+    """``scenarios`` on their own held-out seeds: the seeds shifted by ``offset``."""
+    out = copy.deepcopy(scenarios)
+    for scenario in out:
+        for group in scenario["groups"]:
+            group["seeds"] = [s + offset for s in group["seeds"]]
+    return out
 
 
 def _build_suites() -> dict[str, list[dict[str, Any]]]:
@@ -217,6 +234,9 @@ def _build_suites() -> dict[str, list[dict[str, Any]]]:
     both = suites["paper"] + suites["hard"]
     suites["coordinated"] = _coordinated(both, COORDINATED_SEED_OFFSET, "commanded")
     suites["coordinated-decoupled"] = _coordinated(both, COORDINATED_SEED_OFFSET, "ignored")
+    # The landing (issue 17; task Landing-v1): the paper's winds and the hard ones, from the
+    # landing order after the reference's figure-of-eight in each, on their own seeds.
+    suites["landing"] = _shifted(both, LANDING_SEED_OFFSET)
     return suites
 
 

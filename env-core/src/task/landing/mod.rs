@@ -2,16 +2,15 @@
 //! the landing order after the paper's take-off and figure-of-eight, `tetherfly/TakeoffFlyLand-v1`
 //! flies the whole cycle. What they add to the figure-of-eight tasks lives here: their options
 //! ([`LandingTaskParams`]), the cradle's frame the observation and the reward read
-//! ([`CradleFrame`], [`CradleSignals`]) and the landing's verdict and figures ([`LandingJudge`]).
+//! ([`CradleFrame`], [`CradleSignals`]), the landing's verdict ([`LandingJudge`], the cycle's,
+//! with the agent's short final: [`OVERRUN_HEIGHT_M`]) and figures ([`LandingMetrics`]).
 //!
 //! The order follows the cycle's rule ([`crate::landing::landing_order_due`]); from then on the
 //! deck exists for the physics and the ground station runs its landing mode (winch reel-in, the
 //! slide's catch), whatever the agent does.
 
-mod judge;
 mod metrics;
 
-pub use judge::LandingJudge;
 pub use metrics::{LANDING_METRIC_NAMES, LandingMetrics};
 
 use serde::{Deserialize, Serialize};
@@ -20,7 +19,7 @@ use crate::controller::LandingParams;
 use crate::error::{ParamError, check_range};
 use crate::frames::{Vec3, wrap_pi};
 use crate::ground_station::{Deck, Launcher};
-use crate::landing::TouchdownBox;
+use crate::landing::{JudgedState, LandingJudge, LandingOutcome, TouchdownBox};
 use crate::measurements::OnboardMeasurements;
 use crate::sim::{SimParams, Simulation};
 
@@ -143,6 +142,12 @@ impl CradleFrame {
 #[cfg(test)]
 mod tests;
 
+/// Below this height above the deck (m), or after the touchdown, the agent is on its short
+/// final: past the rails' start by `landing::OVERRUN_M` it has overrun the station. The cycle
+/// asks its guidance's phase (final, flare or roll-out, which fly below the glide path's 3.5 m
+/// at the final's 50 m); the agent has no phase.
+pub const OVERRUN_HEIGHT_M: f64 = 3.0;
+
 /// A landing episode's state besides the simulation: the cradle's frame, the verdict, and what
 /// the reward's landing terms carry from tick to tick.
 #[derive(Debug, Clone, PartialEq)]
@@ -168,7 +173,7 @@ impl LandingEpisode {
         let approach_height_m = g.approach_altitude_m - frame.deck.height_m();
         Self {
             frame,
-            judge: LandingJudge::new(params.landing.touchdown_box, g.final_distance_m),
+            judge: LandingJudge::new(params.landing.touchdown_box),
             cradle_distance_m: 0.0,
             tan_glide_slope: g.glide_slope_rad.tan(),
             approach_height_m,
@@ -179,6 +184,21 @@ impl LandingEpisode {
     /// At the landing order: the progress term counts from the aircraft's place `truth`.
     pub(crate) fn begin(&mut self, sim: &Simulation, truth: &OnboardMeasurements) {
         self.cradle_distance_m = distance_m(&self.frame.signals(sim, truth));
+    }
+
+    /// Judges the landing after a tick (`at`: the true state relative to the cradle): the
+    /// cycle's rules, the short final by [`OVERRUN_HEIGHT_M`], the final within D_final along
+    /// the rails.
+    pub(crate) fn judge(&mut self, sim: &Simulation, at: &CradleSignals) -> Option<LandingOutcome> {
+        let touched = sim.landing_events().is_some_and(|e| e.touchdown.is_some());
+        self.judge.judge(
+            sim,
+            &JudgedState {
+                along_m: at.along_m,
+                short_final: touched || at.height_m < OVERRUN_HEIGHT_M,
+                in_final: at.along_m.abs() <= self.final_distance_m,
+            },
+        )
     }
 
     /// One tick's landing terms of the reward (see reward.rs), from the true state `at`.

@@ -1,27 +1,31 @@
-//! [`LandingJudge`]: a landing task's verdict and figures, by the cycle's rules
-//! (`landing::Cycle`, docs/tasks.md "Landing"), from what the simulation reports of the landing
-//! (its events, the deck, the latch) and, where the cycle asks the guidance's phase, from the
-//! aircraft's place: the agent has no phase.
+//! [`LandingJudge`]: a landing's verdict and the approach's line statistics, by the rules of
+//! docs/tasks.md "Landing", from what the simulation reports of the landing (its events, the
+//! deck, the latch). One definition for the cycle ([`super::Cycle`], which knows its guidance's
+//! phase) and the landing tasks (`task::TaskEnv`, whose agent has none): the caller says
+//! whether the aircraft is on its short final and in its final.
 
-use super::CradleSignals;
-use crate::controller::CONTROL_PERIOD_S;
-use crate::landing::{
+use super::{
     AT_REST_M_S, LandingOutcome, LandingReport, OVERRUN_M, TouchdownBox, UNLATCHED_REST_S,
 };
+use crate::controller::CONTROL_PERIOD_S;
 use crate::metrics::shape::percentile;
 use crate::sim::{Contact, Simulation};
 
-/// Below this height above the deck (m), an aircraft past the rails' start by [`OVERRUN_M`] has
-/// overrun the station: the cycle's "short final" (the guidance's final, flare or roll-out,
-/// which fly below the glide path's 3.5 m at the final's 50 m) without a phase.
-pub const OVERRUN_HEIGHT_M: f64 = 3.0;
+/// Where the aircraft is for the verdict, as its caller knows it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JudgedState {
+    /// Along the rails from the cradle's holding point (m), the true position.
+    pub along_m: f64,
+    /// On the short final: an aircraft past the rails' start by [`OVERRUN_M`] has overrun.
+    pub short_final: bool,
+    /// In the final: the final's slack is taken.
+    pub in_final: bool,
+}
 
 /// The verdict of one landing and the approach's line statistics.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LandingJudge {
     touchdown_box: TouchdownBox,
-    /// The final's along-rails distance (m): where the final's slack is taken.
-    final_distance_m: f64,
     outcome: Option<LandingOutcome>,
     cause: Option<&'static str>,
     tensions_n: Vec<f64>,
@@ -31,10 +35,9 @@ pub struct LandingJudge {
 }
 
 impl LandingJudge {
-    pub fn new(touchdown_box: TouchdownBox, final_distance_m: f64) -> Self {
+    pub fn new(touchdown_box: TouchdownBox) -> Self {
         Self {
             touchdown_box,
-            final_distance_m,
             outcome: None,
             cause: None,
             tensions_n: Vec::new(),
@@ -54,9 +57,9 @@ impl LandingJudge {
         self.cause
     }
 
-    /// Judges the landing after a 50 Hz sample (`at`: the true state relative to the cradle);
-    /// returns the outcome once decided. Nothing before the order.
-    pub fn judge(&mut self, sim: &Simulation, at: &CradleSignals) -> Option<LandingOutcome> {
+    /// Judges the landing after a 50 Hz sample; returns the outcome once decided. Nothing
+    /// before the order.
+    pub fn judge(&mut self, sim: &Simulation, at: &JudgedState) -> Option<LandingOutcome> {
         if self.outcome.is_some() {
             return self.outcome;
         }
@@ -65,7 +68,7 @@ impl LandingJudge {
         if ev.touchdown.is_none() {
             self.tensions_n.push(sim.tether().tension_n);
             self.slack_max_m = self.slack_max_m.max(slack);
-            if at.along_m.abs() <= self.final_distance_m {
+            if at.in_final {
                 self.final_slack_max_m = self.final_slack_max_m.max(slack);
             }
         }
@@ -89,8 +92,7 @@ impl LandingJudge {
             };
             // The rails' start lies one slide travel behind the cradle's waiting point.
             let rails_start = -sim.ground_station().slide_position_m();
-            let low = ev.touchdown.is_some() || at.height_m < OVERRUN_HEIGHT_M;
-            if low && at.along_m < rails_start - OVERRUN_M {
+            if at.short_final && at.along_m < rails_start - OVERRUN_M {
                 Some((MissedLanding, Some("overrun")))
             } else if self.unlatched_rest_s >= UNLATCHED_REST_S {
                 Some((MissedLanding, Some("unlatched_rest")))
@@ -105,8 +107,7 @@ impl LandingJudge {
         self.outcome
     }
 
-    /// The landing's figures so far (`sim`: the episode's simulation), as the cycle's
-    /// `landing::LandingReport`.
+    /// The landing's figures so far (`sim`: the landing's simulation).
     pub fn report(&self, sim: &Simulation) -> LandingReport {
         let ordered = sim.landing_events().is_some();
         let ev = sim.landing_events().copied().unwrap_or_default();
