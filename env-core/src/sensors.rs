@@ -77,17 +77,52 @@ impl SensorParams {
 
     pub fn validate(&self) -> Result<(), ParamError> {
         for (name, v, hi, unit) in [
-            ("position_noise_m", self.position_noise_m, 20.0, "m"),
-            ("velocity_noise_m_s", self.velocity_noise_m_s, 5.0, "m/s"),
-            ("attitude_noise_rad", self.attitude_noise_rad, 0.2, "rad"),
-            ("yaw_noise_rad", self.yaw_noise_rad, 0.5, "rad"),
-            ("rate_noise_rad_s", self.rate_noise_rad_s, 1.0, "rad/s"),
-            ("accel_noise_m_s2", self.accel_noise_m_s2, 10.0, "m/s^2"),
-            ("airspeed_noise_m_s", self.airspeed_noise_m_s, 5.0, "m/s"),
-            ("attitude_bias_rad", self.attitude_bias_rad, 0.2, "rad"),
-            ("airspeed_bias_m_s", self.airspeed_bias_m_s, 5.0, "m/s"),
+            ("sensors.position_noise_m", self.position_noise_m, 20.0, "m"),
+            (
+                "sensors.velocity_noise_m_s",
+                self.velocity_noise_m_s,
+                5.0,
+                "m/s",
+            ),
+            (
+                "sensors.attitude_noise_rad",
+                self.attitude_noise_rad,
+                0.2,
+                "rad",
+            ),
+            ("sensors.yaw_noise_rad", self.yaw_noise_rad, 0.5, "rad"),
+            (
+                "sensors.rate_noise_rad_s",
+                self.rate_noise_rad_s,
+                1.0,
+                "rad/s",
+            ),
+            (
+                "sensors.accel_noise_m_s2",
+                self.accel_noise_m_s2,
+                10.0,
+                "m/s^2",
+            ),
+            (
+                "sensors.airspeed_noise_m_s",
+                self.airspeed_noise_m_s,
+                5.0,
+                "m/s",
+            ),
+            (
+                "sensors.attitude_bias_rad",
+                self.attitude_bias_rad,
+                0.2,
+                "rad",
+            ),
+            (
+                "sensors.airspeed_bias_m_s",
+                self.airspeed_bias_m_s,
+                5.0,
+                "m/s",
+            ),
         ] {
-            check_range(&format!("sensors.{name}"), v, 0.0, hi, unit)?;
+            check_range(name, v, 0.0, hi, unit)?;
         }
         Ok(())
     }
@@ -108,6 +143,11 @@ impl Sensors {
     /// ideal run does not depend on the sensor model).
     pub fn new(p: &SensorParams, rng: &mut SimRng) -> Result<Self, ParamError> {
         p.validate()?;
+        Ok(Self::draw(p, rng))
+    }
+
+    /// [`Sensors::new`] of parameters already validated (a reset from the task's template).
+    pub(crate) fn draw(p: &SensorParams, rng: &mut SimRng) -> Self {
         let ideal = p.is_ideal();
         let mut draw = |sigma: f64| {
             if ideal {
@@ -119,13 +159,13 @@ impl Sensors {
         let roll_bias_rad = draw(p.attitude_bias_rad);
         let pitch_bias_rad = draw(p.attitude_bias_rad);
         let airspeed_bias_m_s = draw(p.airspeed_bias_m_s);
-        Ok(Self {
+        Self {
             p: p.clone(),
             ideal,
             roll_bias_rad,
             pitch_bias_rad,
             airspeed_bias_m_s,
-        })
+        }
     }
 
     /// Corrupts the true measurement in place.

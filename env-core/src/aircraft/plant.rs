@@ -80,9 +80,12 @@ pub struct AirframeState {
 
 /// The aircraft that flies: the 6-DOF glider or the paper's model (eqs. 1-8).
 // Clone: environments are cloned (batched rollouts); every part is plain data.
+// Unboxed: a simulation holds exactly one plant, and the box was the one heap block that every
+// reset's copy of the task's template allocated (tests/allocations.rs).
 #[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)]
 pub enum Plant {
-    SixDof(Box<SixDofAircraft>),
+    SixDof(SixDofAircraft),
     Simplified(SimplifiedAircraft),
 }
 
@@ -106,7 +109,7 @@ impl Plant {
                     q_ned_from_body: q_ned_from_body_euler(0.0, pitch_rad, yaw_rad),
                     omega_body_rad_s: Vec3::zeros(),
                 };
-                Plant::SixDof(Box::new(SixDofAircraft::new(aircraft, state, dt_s)?))
+                Plant::SixDof(SixDofAircraft::new(aircraft, state, dt_s)?)
             }
             PlantKind::Simplified => {
                 let state = SimplifiedState {

@@ -40,7 +40,7 @@ impl SimTemplate {
         let mut rng = sim_rng(seed);
         // The order of Simulation::at_standstill's draws.
         sim.wind = Wind::new(wind, &mut rng)?;
-        sim.sensors = Sensors::new(&sim.p.sensors, &mut rng)?;
+        sim.sensors = Sensors::draw(&sim.p.sensors, &mut rng);
         sim.rng = rng;
         sim.p.wind = wind.clone();
         sim.lay_line();

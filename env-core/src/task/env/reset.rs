@@ -13,6 +13,10 @@ use crate::task::TaskError;
 use crate::task::params::TaskKind;
 use crate::telemetry::Record;
 
+/// The most decisions the action log reserves at a reset (64 kB of actions); the default
+/// episodes' 1 200 fit.
+const ACTION_LOG_RESERVE: u64 = 4096;
+
 /// Attempts at a FigureEight reset before giving up: each failed take-off (crash, divergence,
 /// no safe altitude within [`MAX_TAKEOFF_S`]) redraws the episode with the next seed.
 pub const MAX_RESET_ATTEMPTS: u32 = 5;
@@ -28,7 +32,10 @@ impl TaskEnv {
             self.seed_seq = SimRng::seed_from_u64(s);
         }
         let log_start = self.seed_seq.clone();
-        self.set_episode_params(self.next_params.clone())?;
+        // Cloned only when changed: a reset of unchanged parameters allocates nothing.
+        if self.next_params != self.episode_params {
+            self.set_episode_params(self.next_params.clone())?;
+        }
         // The recorder's and the action log's storage are reused from episode to episode.
         let (mut recorder, mut actions) = match self.episode.take() {
             Some(e) => (e.recorder, e.log.actions),
@@ -45,6 +52,11 @@ impl TaskEnv {
             match self.start_episode(episode_seed)? {
                 Ok(mut ep) => {
                     actions.clear();
+                    // The log's storage grows once, in the first episode, not while it is
+                    // flown (bounded: a long episode's log still grows as it needs).
+                    actions.reserve(
+                        usize::try_from(self.max_steps.min(ACTION_LOG_RESERVE)).unwrap_or(0),
+                    );
                     ep.log = EpisodeLog {
                         seed_sequence: log_start,
                         options: self.episode_options.clone(),

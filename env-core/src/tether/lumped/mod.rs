@@ -147,7 +147,7 @@ struct Context {
 }
 
 /// The lumped-mass line (module docs).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct LumpedTether {
     p: TetherParams,
     segment_m: f64,
@@ -158,6 +158,35 @@ pub struct LumpedTether {
     /// a_g at the end of the last step (m).
     last_air_ground_m: f64,
     since_wind_s: f64,
+}
+
+// Not derived: a derived clone sizes the vectors to their length, and the copy a reset makes of
+// the task's template would then reallocate them as the line pays out; the copy keeps the
+// constructor's capacity, the line's longest (tests/allocations.rs).
+impl Clone for LumpedTether {
+    fn clone(&self) -> Self {
+        fn with_capacity_of<T: Clone>(v: &Vec<T>) -> Vec<T> {
+            let mut copy = Vec::with_capacity(v.capacity());
+            copy.extend_from_slice(v);
+            copy
+        }
+        let Self {
+            p,
+            segment_m,
+            nodes,
+            segments,
+            last_air_ground_m,
+            since_wind_s,
+        } = self;
+        Self {
+            p: p.clone(),
+            segment_m: *segment_m,
+            nodes: with_capacity_of(nodes),
+            segments: with_capacity_of(segments),
+            last_air_ground_m: *last_air_ground_m,
+            since_wind_s: *since_wind_s,
+        }
+    }
 }
 
 impl LumpedTether {
