@@ -37,8 +37,16 @@ fn cycle(preset: &str) -> Result<CycleParams, Box<dyn std::error::Error>> {
 fn summary(seeds: u64, presets: &[String]) -> Result<(), Box<dyn std::error::Error>> {
     for preset in presets {
         let p = cycle(preset)?;
-        let x_td = p.landing_params().touchdown_xyz_m[0];
-        let z_td = p.landing_params().touchdown_xyz_m[2];
+        let lp = p.landing_params();
+        let z_td = lp.touchdown_xyz_m[2];
+        // Along the landing axis from the touchdown point (positive on the approach side) and
+        // across it.
+        let (sn, cs) = lp.rails_course_rad.sin_cos();
+        let [tx, ty, _] = lp.touchdown_xyz_m;
+        let axis = |q: &[f64; 3]| {
+            let (dx, dy) = (q[0] - tx, q[1] - ty);
+            (dx * cs + dy * sn, -dx * sn + dy * cs)
+        };
         let mut outcomes = std::collections::BTreeMap::<String, u32>::new();
         let mut passes = Vec::new();
         for seed in 1..=seeds {
@@ -48,7 +56,7 @@ fn summary(seeds: u64, presets: &[String]) -> Result<(), Box<dyn std::error::Err
             let strike = r.events.side_strike_s.and_then(|t| {
                 let at = c.log.records.iter().find(|x| x.t_s >= t)?;
                 let half_width = p.mission.sim.deck.half_width_m;
-                Some(if at.position_xyz_m[1].abs() >= half_width - 0.02 {
+                Some(if axis(&at.position_xyz_m).1.abs() >= half_width - 0.02 {
                     "side"
                 } else {
                     "end"
@@ -62,33 +70,45 @@ fn summary(seeds: u64, presets: &[String]) -> Result<(), Box<dyn std::error::Err
                 (Some(o), None) => o.name().to_string(),
                 (None, _) => "undecided".to_string(),
             };
-            *outcomes.entry(key).or_default() += 1;
+            *outcomes.entry(key.clone()).or_default() += 1;
             let order = r.events.order_s.unwrap_or(f64::INFINITY);
-            let pass = c.log.records.windows(2).find(|w| {
-                w[0].t_s > order
-                    && w[0].position_xyz_m[0] > x_td
-                    && w[1].position_xyz_m[0] <= x_td
-                    && w[1].position_xyz_m[1].abs() < 5.0
-            });
-            if let Some(w) = pass {
-                passes.push((w[1].position_xyz_m[1], w[1].position_xyz_m[2] - z_td));
+            let crossing = |x: f64| {
+                c.log.records.windows(2).find(|w| {
+                    w[0].t_s > order
+                        && w[0].phase >= 5
+                        && axis(&w[0].position_xyz_m).0 > x
+                        && axis(&w[1].position_xyz_m).0 <= x
+                        && axis(&w[1].position_xyz_m).1.abs() < 5.0
+                })
+            };
+            if let Some(w) = crossing(0.0) {
+                let y = axis(&w[1].position_xyz_m).1;
+                passes.push((y, w[1].position_xyz_m[2] - z_td));
+            }
+            if std::env::var("TETHERFLY_CYCLE_TOUCHDOWN").is_ok()
+                && let Some(td) = r.events.touchdown
+            {
+                println!(
+                    "  seed {seed}: {key} td along {:+.2} h/sink {:.2} rel {:.2} pitch {:+.1} roll {:+.1} peakN {:.0}",
+                    td.along_m,
+                    td.sink_speed_m_s,
+                    td.speed_relative_to_slide_m_s,
+                    td.pitch_rad.to_degrees(),
+                    td.roll_rad.to_degrees(),
+                    r.events.peak_normal_n
+                );
             }
             if std::env::var("TETHERFLY_CYCLE_STATIONS").is_ok() {
                 // Lateral offset and rate at stations along the final, and the roll tracking.
                 let mut line = format!("  seed {seed}:");
                 for station in [60.0, 40.0, 20.0, 10.0, 5.0] {
-                    let at = c.log.records.windows(2).find(|w| {
-                        w[0].t_s > order
-                            && w[0].phase >= 5
-                            && w[0].position_xyz_m[0] > x_td + station
-                            && w[1].position_xyz_m[0] <= x_td + station
-                    });
-                    if let Some(w) = at {
+                    if let Some(w) = crossing(station) {
                         let r = &w[1];
+                        let v = &r.velocity_xyz_m_s;
                         line += &format!(
                             " x{station}: y {:+.2} vy {:+.2} dz {:+.2} vz {:+.2} va {:.1}",
-                            r.position_xyz_m[1],
-                            r.velocity_xyz_m_s[1],
+                            axis(&r.position_xyz_m).1,
+                            -v[0] * sn + v[1] * cs,
                             r.position_xyz_m[2] - r.altitude_ref_m,
                             r.velocity_xyz_m_s[2],
                             r.airspeed_m_s

@@ -31,7 +31,8 @@ pub struct TouchdownState {
     pub roll_rad: f64,
     /// Pitch (rad).
     pub pitch_rad: f64,
-    /// Yaw less the approach heading, the rails' course reversed (rad), wrapped to [-pi, pi).
+    /// Yaw less the approach heading, the final's course
+    /// ([`crate::ground_station::RailsApproach::final_course_rad`]) (rad), wrapped to [-pi, pi).
     pub heading_error_rad: f64,
     /// On the cradle's length (else on the fixed rails).
     pub on_cradle: bool,
@@ -63,7 +64,7 @@ pub const SIDE_STRIKE_DEPTH_M: f64 = 0.02;
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Landing {
     pub(crate) deck: Deck,
-    /// The approach heading: the rails' course reversed (rad).
+    /// The approach heading: the final's course (rad).
     approach_yaw_rad: f64,
     pub(crate) events: LandingEvents,
     pub(crate) latched: bool,
@@ -72,10 +73,11 @@ pub(crate) struct Landing {
 }
 
 impl Landing {
-    pub(crate) fn new(deck: Deck, takeoff_course_rad: f64, t_s: f64) -> Self {
+    /// The landing ordered at `t_s`, the final flown on the course `final_course_rad`.
+    pub(crate) fn new(deck: Deck, final_course_rad: f64, t_s: f64) -> Self {
         Self {
             deck,
-            approach_yaw_rad: wrap_pi(takeoff_course_rad + std::f64::consts::PI),
+            approach_yaw_rad: wrap_pi(final_course_rad),
             events: LandingEvents {
                 order_s: Some(t_s),
                 ..LandingEvents::default()

@@ -40,6 +40,40 @@ use serde::{Deserialize, Serialize};
 use super::slide::{Slide, SlideParams};
 use crate::error::{ParamError, check_positive, check_range};
 
+/// Which end of the rails the final approach comes over: the course of the final.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RailsApproach {
+    /// Over the rails' end toward the winch, on the take-off course reversed, the slide
+    /// running back toward the winch: the paper's front wind is a tail wind on this final.
+    #[default]
+    RailsEnd,
+    /// Over the winch and the rails' start, on the take-off course, the slide catching the
+    /// aircraft running forward as at the launch: into the wind the rails are laid against
+    /// (the paper's front wind, Sec. IV-B, is a head wind on this final). The station, the
+    /// deck and the verdict support it; the landing guidance's legs before the final do not
+    /// fly it yet (docs/controller.md, "Landing into the wind").
+    TakeoffCourse,
+}
+
+impl RailsApproach {
+    /// +1 when the final flies against the rails' direction (toward the winch), -1 along it.
+    pub fn sign(self) -> f64 {
+        match self {
+            RailsApproach::RailsEnd => 1.0,
+            RailsApproach::TakeoffCourse => -1.0,
+        }
+    }
+
+    /// The course of the final for the take-off course `takeoff_course_rad` (rad).
+    pub fn final_course_rad(self, takeoff_course_rad: f64) -> f64 {
+        crate::frames::wrap_pi(match self {
+            RailsApproach::RailsEnd => takeoff_course_rad + std::f64::consts::PI,
+            RailsApproach::TakeoffCourse => takeoff_course_rad,
+        })
+    }
+}
+
 /// Parameters of the landing mode.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -85,8 +119,19 @@ pub struct LandingStationParams {
     /// Fastest reel-out line speed of the tension law (m/s). [EST: the flight law's 20 m/s]
     /// (default: 20)
     pub max_speed_m_s: f64,
-    /// Slide travel at which the slide waits for the aircraft (m). [EST: 0.3 m before the
-    /// rails' end, so that the catch has 4.2 m of rails] (default: 4.2)
+    /// Which end of the rails the final comes over (see [`RailsApproach`]). [EST, measured:
+    /// over the rails' end the paper's front wind is a tail wind, 13-14 m/s over the ground at
+    /// the deck, and the slide's drive tops out at 10.4 m/s (Table I's 208 rad/s on the 0.05 m
+    /// pulley) with the latch taking 3 m/s more: 13 of 30 front-wind cycles touched down and
+    /// ran off the rails unlatched (docs/controller.md); on the take-off course the same wind
+    /// takes 3-4 m/s off, but the guidance's legs do not fly that geometry yet] (default:
+    /// rails_end)
+    pub approach: RailsApproach,
+    /// Rails the catch has ahead of the waiting slide (m): the slide waits this far from the
+    /// end of the rails it runs toward, i.e. at slide travel `wait_position_m` for the final
+    /// over the rails' end and `rail_length_m - wait_position_m` on the take-off course.
+    /// [EST: 0.3 m from the rails' approach end, so that the catch has 4.2 m of rails]
+    /// (default: 4.2)
     pub wait_position_m: f64,
     /// Speed at which the slide moves to its waiting position (m/s). [EST, measured: the hold
     /// law's own 12 m/s over the 1.2 m from the launch's stop paid out the line's ground path
@@ -112,6 +157,17 @@ pub struct LandingStationParams {
     /// overstates the distance by as much, and the slide started too late in 14 of 30 landings
     /// (touchdown past the cradle, the slide at rest)] (default: true)
     pub catch_on_link: bool,
+    /// The tension law adds the aircraft's radial speed d', sent over the landing link, and the
+    /// slide's speed s' (the ground path's rate) as a feed-forward: v_ref = d' + s' + K_p e + I,
+    /// so that the PI trims the tension instead of
+    /// carrying the approach speed (the coordinated law's structure, docs/controller.md). [EST,
+    /// measured: on the take-off course the legs before the final fly toward the station and
+    /// away from it again; without the feed-forward the slack of the inbound leg ended against
+    /// a winch still reeling in at 6.5 m/s while the aircraft flew away, a snap that stalled it
+    /// (calm air, 30 of 30 cycles lost before the final); over the rails' end it costs the
+    /// calm landings (30 of 30 overran: the slack the law kept near the station is gone and
+    /// the line pulls the glider off its path), so it is off for that final] (default: false)
+    pub winch_on_link: bool,
 }
 
 impl Default for LandingStationParams {
@@ -127,6 +183,7 @@ impl Default for LandingStationParams {
             slack_speed_m_s: 3.0,
             min_speed_m_s: -14.0,
             max_speed_m_s: 20.0,
+            approach: RailsApproach::default(),
             wait_position_m: 4.2,
             reposition_speed_m_s: 0.5,
             engage_length_m: 4.0,
@@ -134,6 +191,7 @@ impl Default for LandingStationParams {
             catch_gain_1_s: 5.0,
             end_margin_m: 0.1,
             catch_on_link: true,
+            winch_on_link: false,
         }
     }
 }
@@ -223,6 +281,16 @@ impl LandingStationParams {
     }
 }
 
+impl LandingStationParams {
+    /// The slide travel at which the slide waits, on rails `rail_length_m` long (m).
+    pub fn wait_travel_m(&self, rail_length_m: f64) -> f64 {
+        match self.approach {
+            RailsApproach::RailsEnd => self.wait_position_m,
+            RailsApproach::TakeoffCourse => rail_length_m - self.wait_position_m,
+        }
+    }
+}
+
 /// What the slide does in the landing mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -245,6 +313,8 @@ pub(crate) struct LandingStation {
     next_sample: u64,
     /// The tension law's integral I (m/s of line).
     integral_m_s: f64,
+    /// Whether the last sample had the link's feed-forward (for a bumpless start).
+    had_feed_forward: bool,
     /// The winch speed reference at the line (m/s), held between samples.
     pub(crate) line_ref_m_s: f64,
     pub(crate) catch: CatchPhase,
@@ -273,10 +343,11 @@ impl LandingStation {
             sample_time_s,
             next_sample: ((t_s - CLOCK_EPS_S) / sample_time_s).ceil().max(0.0) as u64,
             integral_m_s: integral,
+            had_feed_forward: false,
             line_ref_m_s: integral,
             catch: CatchPhase::Waiting,
             brake_ref_m_s: 0.0,
-            hold_position_m: p.wait_position_m,
+            hold_position_m: 0.0,
         }
     }
 
@@ -289,12 +360,29 @@ impl LandingStation {
     }
 
     /// One sample of the tension law, if one is due at `t_s`, on the spring compression
-    /// `x_s_m` with the free line `free_length_m` long.
-    pub(crate) fn maybe_sample_winch(&mut self, t_s: f64, x_s_m: f64, free_length_m: f64) {
+    /// `x_s_m` with the free line `free_length_m` long and, with `winch_on_link`, the
+    /// aircraft's radial speed `radial_m_s` from the landing link as a feed-forward.
+    pub(crate) fn maybe_sample_winch(
+        &mut self,
+        t_s: f64,
+        x_s_m: f64,
+        free_length_m: f64,
+        radial_m_s: Option<f64>,
+    ) {
         let ts = self.sample_time_s;
         if t_s + CLOCK_EPS_S < self.next_sample as f64 * ts {
             return;
         }
+        let feed_forward = radial_m_s.filter(|_| self.params.winch_on_link);
+        // Bumpless: the integral hands the speed it carried over to the feed-forward (and
+        // takes it back if the link drops).
+        match (self.had_feed_forward, feed_forward) {
+            (false, Some(v)) => self.integral_m_s -= v,
+            (true, None) => self.integral_m_s = self.line_ref_m_s,
+            _ => {}
+        }
+        self.had_feed_forward = feed_forward.is_some();
+        let ff = feed_forward.unwrap_or(0.0);
         self.next_sample = ((t_s + CLOCK_EPS_S) / ts).floor().max(0.0) as u64 + 1;
         let p = &self.params;
         let (lo, hi) = (p.min_speed_m_s, p.max_speed_m_s);
@@ -308,8 +396,8 @@ impl LandingStation {
             let xbar = (e / x_ref).max(-1.0);
             (p.slack_accel_m_s2 * xbar, p.slack_speed_m_s * xbar)
         };
-        self.integral_m_s = (self.integral_m_s + ts * rate).clamp(lo, hi);
-        self.line_ref_m_s = (prop + self.integral_m_s).clamp(lo, hi);
+        self.integral_m_s = (self.integral_m_s + ts * rate).clamp(lo - ff, hi - ff);
+        self.line_ref_m_s = (ff + prop + self.integral_m_s).clamp(lo, hi);
     }
 
     /// The closing of the latch: the slide brakes from now on.
@@ -336,12 +424,18 @@ impl LandingStation {
             self.catch = CatchPhase::Following;
         }
         let b = sp.braking_decel_m_s2;
+        // The aircraft lies on the approach side of the pulley: the rails' end side (+1) or
+        // the winch side (-1); the line's length grows away from the pulley on that side.
+        let side = p.approach.sign();
         match self.catch {
-            CatchPhase::Waiting => (sp.hold_gain_1_s * (p.wait_position_m - s))
-                .clamp(-p.reposition_speed_m_s, p.reposition_speed_m_s),
+            CatchPhase::Waiting => {
+                self.hold_position_m = p.wait_travel_m(sp.rail_length_m);
+                (sp.hold_gain_1_s * (self.hold_position_m - s))
+                    .clamp(-p.reposition_speed_m_s, p.reposition_speed_m_s)
+            }
             CatchPhase::Following => {
-                let v_air = free_length_rate_m_s + v;
-                let wanted = v_air + p.catch_gain_1_s * (free_length_m - p.target_length_m);
+                let v_air = side * free_length_rate_m_s + v;
+                let wanted = v_air + side * p.catch_gain_1_s * (free_length_m - p.target_length_m);
                 // Never faster than what can still stop within the rails' margins.
                 let back = (2.0 * b * (s - p.end_margin_m).max(0.0)).sqrt();
                 let ahead = (2.0 * b * (sp.rail_length_m - p.end_margin_m - s).max(0.0)).sqrt();
@@ -381,16 +475,16 @@ mod tests {
         // integral 0.
         let x_ref = 4.0 / 60.0;
         let far = 150.0;
-        l.maybe_sample_winch(0.0, x_ref, far);
+        l.maybe_sample_winch(0.0, x_ref, far, None);
         assert!(l.line_ref_m_s.abs() < 1e-12);
         // 0.05 m too little compression (slack coming), xbar = -0.05 / x_ref = -0.75: reel in
         // at 3 xbar + 0.01 30 xbar.
-        l.maybe_sample_winch(0.01, x_ref - 0.05, far);
+        l.maybe_sample_winch(0.01, x_ref - 0.05, far, None);
         let xbar = -0.05 / x_ref;
         assert!((l.line_ref_m_s - (3.0 * xbar + 0.3 * xbar)).abs() < 1e-12);
         // Too much: K_p e + I on the tension side.
         let mut m = station();
-        m.maybe_sample_winch(0.0, x_ref + 0.05, far);
+        m.maybe_sample_winch(0.0, x_ref + 0.05, far, None);
         let expected = 20.0 * 0.05 + 0.01 * 100.0 * 0.05;
         assert!(
             (m.line_ref_m_s - expected).abs() < 1e-12,
@@ -399,15 +493,15 @@ mod tests {
         );
         // Off-grid: held.
         let held = l.line_ref_m_s;
-        l.maybe_sample_winch(0.015, 0.3, far);
+        l.maybe_sample_winch(0.015, 0.3, far, None);
         assert_eq!(l.line_ref_m_s, held);
         // A spring at its stop for long saturates at the reel-out limit, and the integral with
         // it (anti-windup): coming back to x_ref the reference is the integral, 20 m/s.
         for k in 2..200 {
-            l.maybe_sample_winch(f64::from(k) * 0.01, 0.32, far);
+            l.maybe_sample_winch(f64::from(k) * 0.01, 0.32, far, None);
         }
         assert_eq!(l.line_ref_m_s, 20.0);
-        l.maybe_sample_winch(2.0, x_ref, far);
+        l.maybe_sample_winch(2.0, x_ref, far, None);
         assert!((l.line_ref_m_s - 20.0).abs() < 1e-12);
         // The tension reference: 2 N far, 0.4 N near, linear between 70 and 110 m.
         assert_eq!(l.tension_ref_n(120.0), 2.0);
@@ -445,5 +539,62 @@ mod tests {
         }
         assert_eq!(l.catch, CatchPhase::Braking);
         assert!(l.slide_reference_m_s(&sp, &slide, 0.32, 0.0, 1e-3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn catch_on_the_takeoff_course_mirrors_the_catch_over_the_rails_end() {
+        let sp = SlideParams::default();
+        let p = LandingStationParams {
+            approach: RailsApproach::TakeoffCourse,
+            ..LandingStationParams::default()
+        };
+        assert!((p.wait_travel_m(4.5) - 0.3).abs() < 1e-12);
+        assert!((RailsApproach::TakeoffCourse.final_course_rad(0.3) - 0.3).abs() < 1e-12);
+        assert!(
+            (RailsApproach::RailsEnd.final_course_rad(0.0).abs() - std::f64::consts::PI).abs()
+                < 1e-12
+        );
+        let mut l = LandingStation::new(&p, 60.0, 0.01, 0.0, 0.0);
+        let mut slide = Slide::at_start();
+        slide.position_m = 1.0;
+        // Far away: back toward the waiting travel 0.3 m, bounded to the 0.5 m/s.
+        let v = l.slide_reference_m_s(&sp, &slide, 30.0, -10.0, 1e-3);
+        assert!((v + 0.5).abs() < 1e-12, "{v}");
+        // The aircraft 2 m behind the pulley closing at 10 m/s: it flies +X at 10 m/s, and the
+        // slide backs toward it at 5 (2 - 0.32) - 10 = 1.6 m/s, the mirror of the rails'-end case.
+        slide.position_m = 0.3;
+        let v = l.slide_reference_m_s(&sp, &slide, 2.0, -10.0, 1e-3);
+        assert_eq!(l.catch, CatchPhase::Following);
+        assert!((v - 1.6).abs() < 1e-12, "{v}");
+        // The braking envelope bounds it toward the rails' end: at 4.0 m, sqrt(2 45 0.4).
+        slide.position_m = 4.0;
+        slide.speed_m_s = 9.0;
+        let v = l.slide_reference_m_s(&sp, &slide, 0.32, 0.0, 1e-3);
+        assert!((v - (2.0f64 * 45.0 * 0.4).sqrt()).abs() < 1e-12, "{v}");
+    }
+
+    #[test]
+    fn link_feed_forward_carries_the_radial_speed_and_starts_bumpless() {
+        let p = LandingStationParams {
+            winch_on_link: true,
+            ..LandingStationParams::default()
+        };
+        // Entering with the winch reeling in at 8 m/s: the integral holds -8.
+        let mut l = LandingStation::new(&p, 60.0, 0.01, 0.0, -8.0);
+        let x_ref = 4.0 / 60.0;
+        // The first sample with the link (aircraft closing at 8 m/s): the reference stays at
+        // -8 m/s, now all feed-forward, the integral at 0.
+        l.maybe_sample_winch(0.0, x_ref, 150.0, Some(-8.0));
+        assert!((l.line_ref_m_s + 8.0).abs() < 1e-12 && l.integral_m_s.abs() < 1e-12);
+        // The aircraft turns away at 5 m/s: the reference follows at once, no integral needed.
+        l.maybe_sample_winch(0.01, x_ref, 150.0, Some(5.0));
+        assert!((l.line_ref_m_s - 5.0).abs() < 1e-12);
+        // The link drops: the integral takes the speed back, no jump.
+        l.maybe_sample_winch(0.02, x_ref, 150.0, None);
+        assert!((l.line_ref_m_s - 5.0).abs() < 1e-12 && (l.integral_m_s - 5.0).abs() < 1e-12);
+        // Without `winch_on_link` the link is ignored.
+        let mut m = station();
+        m.maybe_sample_winch(0.0, x_ref, 150.0, Some(-8.0));
+        assert!(m.line_ref_m_s.abs() < 1e-12);
     }
 }

@@ -49,7 +49,7 @@ mod winch;
 mod winch_control;
 
 pub use deck::{Deck, DeckContact, DeckParams, DeckPosition};
-pub use landing::{CatchPhase, LandingStationParams};
+pub use landing::{CatchPhase, LandingStationParams, RailsApproach};
 pub use launcher::{Cradle, Launcher, LauncherParams};
 pub use motor::{FOLDBACK_RELEASE_FRACTION, MotorParams};
 pub use slide::{LaunchPhase, SlideLoad, SlideParams};
@@ -258,7 +258,12 @@ impl GroundStation {
                 let free_rate_m_s = p.winch.drum_radius_m * self.winch.speed_rad_s
                     + 2.0 * self.tensioner.speed_m_s
                     - self.slide.speed_m_s;
-                landing.maybe_sample_winch(t, self.tensioner.position_m, free_m);
+                // The line the winch must pay out: the aircraft's radial speed plus the ground
+                // path's lengthening as the slide moves away from the winch.
+                let radial_m_s = self
+                    .landing_link
+                    .map(|(_, rate)| rate + self.slide.speed_m_s);
+                landing.maybe_sample_winch(t, self.tensioner.position_m, free_m, radial_m_s);
                 let (catch_m, catch_rate_m_s) = match self.landing_link {
                     Some(link) if p.landing.catch_on_link => link,
                     _ => (free_m, free_rate_m_s),

@@ -20,6 +20,7 @@ use crate::controller::{
     ReferenceController, Target,
 };
 use crate::error::{Error, ParamError, check_range};
+use crate::ground_station::RailsApproach;
 use crate::measurements::OnboardMeasurements;
 use crate::metrics::shape::percentile;
 use crate::mission::{MissionEvents, MissionLog, MissionParams, SampledSystem};
@@ -330,13 +331,19 @@ impl Cycle {
             } else {
                 0.0
             };
-            // The rails' start lies one slide travel behind the cradle's waiting point.
-            let rails_start = -sim.ground_station().slide_position_m();
+            // How far the aircraft is past the far end of the rails (the start, one slide
+            // travel behind the cradle, for a final over the rails' end; the end otherwise).
+            let gs = &sim.params().ground_station;
+            let s = sim.ground_station().slide_position_m();
+            let past_m = match gs.landing.approach {
+                RailsApproach::RailsEnd => -s - along.along_m,
+                RailsApproach::TakeoffCourse => along.along_m - (gs.slide.rail_length_m - s),
+            };
             let short_final = matches!(
                 self.last.phase,
                 Phase::LandingFinal | Phase::LandingFlare | Phase::LandingRollout
             );
-            if short_final && along.along_m < rails_start - OVERRUN_M {
+            if short_final && past_m > OVERRUN_M {
                 verdict(LandingOutcome::MissedLanding, "overrun")
             } else if self.unlatched_rest_s >= UNLATCHED_REST_S {
                 verdict(LandingOutcome::MissedLanding, "unlatched_rest")

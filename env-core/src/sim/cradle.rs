@@ -18,7 +18,9 @@ impl Simulation {
                 &self.launcher,
                 self.p.ground_station.slide.rail_length_m,
             );
-            self.landing = Some(Landing::new(deck, self.p.takeoff_course_rad, self.time_s()));
+            let course = (self.p.ground_station.landing.approach)
+                .final_course_rad(self.p.takeoff_course_rad);
+            self.landing = Some(Landing::new(deck, course, self.time_s()));
             self.gs.begin_landing(self.time_s());
         }
     }

@@ -10,7 +10,11 @@ use crate::error::{ParamError, check_positive, check_range};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LandingParams {
-    /// The rails' course gamma_to (rad). (default: 0)
+    /// Course of the landing axis a from the touchdown point out to the approach side (rad):
+    /// the final flies a's reverse. The rails' course gamma_to for a final over the rails'
+    /// end, gamma_to + pi on the take-off course
+    /// ([`crate::ground_station::RailsApproach`]). [DERIVED from the default station: the
+    /// take-off course 0, the final over the rails' end] (default: 0)
     pub rails_course_rad: f64,
     /// Touchdown point p_td (X, Y, Z) (m): the cradle's holding point at the slide's waiting
     /// position, at the deck's height. [DERIVED from the default station: 4.2 m + 0.1 m, deck
@@ -174,9 +178,13 @@ impl LandingParams {
     pub fn for_station(sim: &crate::sim::SimParams) -> Self {
         let l = &sim.launcher;
         let g = sim.takeoff_course_rad;
-        let along = sim.ground_station.landing.wait_position_m + l.cradle_offset_m[0];
+        let station = &sim.ground_station.landing;
+        let rails_m = sim.ground_station.slide.rail_length_m;
+        let along = station.wait_travel_m(rails_m) + l.cradle_offset_m[0];
         Self {
-            rails_course_rad: g,
+            rails_course_rad: crate::frames::wrap_pi(
+                station.approach.final_course_rad(g) + std::f64::consts::PI,
+            ),
             touchdown_xyz_m: [
                 along * g.cos(),
                 along * g.sin(),
