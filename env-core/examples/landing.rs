@@ -178,9 +178,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if trace {
         let order = r.events.order_s.unwrap_or(f64::INFINITY);
         let end = c.log.records.last().map_or(0.0, |x| x.t_s);
+        // Every `TETHERFLY_CYCLE_EVERY`-th sample (default 25: 0.5 s).
+        let every: usize = std::env::var("TETHERFLY_CYCLE_EVERY").map_or(Ok(25), |s| s.parse())?;
         for (i, x) in c.log.records.iter().enumerate() {
             let late = x.t_s > end - 3.0;
-            if x.t_s >= order && (late || i % 25 == 0) {
+            if x.t_s >= order && (late || i % every == 0) {
                 println!(
                     "t {:6.2} ph {} p ({:7.2} {:6.2} {:6.2}) v ({:6.2} {:5.2} {:5.2}) va {:5.2} ref {:5.2} roll {:5.1} pitch {:5.1}/{:5.1} T {:5.2} slack {:5.2} L {:6.2} xs {:.3} wr {:6.2} s {:5.2} sv {:6.2} slide {}",
                     x.t_s,

@@ -87,3 +87,41 @@ fn front_wind_approaches_reach_the_cradle_on_the_rails_axis() {
     abs.sort_by(f64::total_cmp);
     assert!(abs[abs.len() / 2] < 0.1, "{offsets:?}");
 }
+
+/// The cycle with the final on the take-off course (over the winch, the slide catching
+/// forward), in calm air.
+fn takeoff_course_cycle(winch_on_link: bool) -> tetherfly_core::landing::CycleLog {
+    use tetherfly_core::ground_station::RailsApproach;
+    let mut p = CycleParams::preset("calm").unwrap();
+    let station = &mut p.mission.sim.ground_station.landing;
+    station.approach = RailsApproach::TakeoffCourse;
+    station.winch_on_link = winch_on_link;
+    run_cycle(&p, 1).unwrap()
+}
+
+#[test]
+fn takeoff_course_final_reaches_the_deck_aligned_with_the_rails_on_the_link_feed_forward() {
+    let c = takeoff_course_cycle(true);
+    let r = &c.landing;
+    // The legs fly behind the station and the final comes over the winch onto the deck,
+    // heading along the take-off course (the deck judges the heading against it).
+    let td = r.events.touchdown.expect("no touchdown");
+    assert!(td.heading_error_rad.abs() < 0.1, "{td:?}");
+    assert!(td.across_m.abs() < 0.1 && td.sink_speed_m_s < 1.0, "{td:?}");
+    let v = c.log.records.iter().find(|x| x.t_s >= td.t_s).unwrap();
+    assert!(v.velocity_xyz_m_s[0] > 8.0, "{v:?}");
+    // The feed-forward keeps the line slight all the way (no snap when the legs turn away).
+    assert!(r.approach_tension_max_n.unwrap() < 20.0, "{r:?}");
+    // What is still missed (docs/controller.md): the aircraft, 1.8 m/s faster than the slide at
+    // its 10.4 m/s, does not reach the cradle before the rails' end.
+    assert_ne!(r.outcome, Some(LandingOutcome::Landed), "{r:?}");
+    assert_eq!(r.cause.as_deref(), Some("overrun"), "{r:?}");
+}
+
+#[test]
+fn takeoff_course_legs_without_the_link_feed_forward_snap_the_line_and_never_reach_the_deck() {
+    let r = takeoff_course_cycle(false).landing;
+    assert!(r.events.touchdown.is_none(), "{r:?}");
+    assert!(r.approach_tension_max_n.unwrap() > 100.0, "{r:?}");
+    assert_eq!(r.cause.as_deref(), Some("ground_contact"), "{r:?}");
+}

@@ -396,7 +396,16 @@ impl LandingStation {
             let xbar = (e / x_ref).max(-1.0);
             (p.slack_accel_m_s2 * xbar, p.slack_speed_m_s * xbar)
         };
-        self.integral_m_s = (self.integral_m_s + ts * rate).clamp(lo - ff, hi - ff);
+        // With the feed-forward the integral only trims: bounded to the slack side's speed, so
+        // that when slack runs out the winch moves at most that much faster than the aircraft.
+        let trim = if feed_forward.is_some() {
+            p.slack_speed_m_s
+        } else {
+            f64::INFINITY
+        };
+        self.integral_m_s = (self.integral_m_s + ts * rate)
+            .clamp(lo - ff, hi - ff)
+            .clamp(-trim, trim);
         self.line_ref_m_s = (ff + prop + self.integral_m_s).clamp(lo, hi);
     }
 
