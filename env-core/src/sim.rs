@@ -382,6 +382,14 @@ impl Simulation {
                 (tether.distance_m, rel_v.dot(&tether.direction_ned))
             });
             self.gs.set_landing_link(link);
+            // And its offset along the rails from the cradle's holding point, with its rate.
+            let along = flying.then(|| {
+                let along_m = self.deck_position().unwrap_or_default().along_m;
+                let rail = self.launcher.rail_dir_ned();
+                let rate = self.plant.velocity_ned_m_s().dot(&rail) - self.gs.slide_speed_m_s();
+                (along_m, rate)
+            });
+            self.gs.set_landing_along(along);
         }
         let accel = self
             .gs

@@ -175,7 +175,8 @@ impl Landing {
             position_ned_m,
             velocity_ned_m_s,
         );
-        if self.deck.latches(&at) {
+        // A strike is a miss: the cradle does not catch what hit it from the side or below.
+        if self.events.side_strike_s.is_none() && self.deck.latches(&at) {
             self.latched = true;
             self.events.latch =
                 Some(self.state(t_s, &at, &meas(), &slide_velocity, velocity_ned_m_s));

@@ -57,17 +57,26 @@ fn a_latch_slower_than_the_catch_does_not_close_fast_and_the_landing_is_not_a_su
 fn offset_at_the_cradle(p: &CycleParams, seed: u64) -> Option<f64> {
     let c = run_cycle(p, seed).unwrap();
     let order = c.landing.events.order_s?;
-    let x_td = p.landing_params().touchdown_xyz_m[0];
+    let lp = p.landing_params();
+    // Along the landing axis from the touchdown point (positive on the approach side), and
+    // across it.
+    let (sn, cs) = lp.rails_course_rad.sin_cos();
+    let [tx, ty, _] = lp.touchdown_xyz_m;
+    let axis = |q: &[f64; 3]| {
+        let (dx, dy) = (q[0] - tx, q[1] - ty);
+        (dx * cs + dy * sn, -dx * sn + dy * cs)
+    };
     c.log
         .records
         .windows(2)
         .find(|w| {
             w[0].t_s > order
-                && w[0].position_xyz_m[0] > x_td
-                && w[1].position_xyz_m[0] <= x_td
-                && w[1].position_xyz_m[1].abs() < 5.0
+                && w[0].phase >= 5
+                && axis(&w[0].position_xyz_m).0 > 0.0
+                && axis(&w[1].position_xyz_m).0 <= 0.0
+                && axis(&w[1].position_xyz_m).1.abs() < 5.0
         })
-        .map(|w| w[1].position_xyz_m[1])
+        .map(|w| axis(&w[1].position_xyz_m).1)
 }
 
 #[test]
@@ -100,22 +109,25 @@ fn takeoff_course_cycle(winch_on_link: bool) -> tetherfly_core::landing::CycleLo
 }
 
 #[test]
-fn takeoff_course_final_reaches_the_deck_aligned_with_the_rails_on_the_link_feed_forward() {
+fn the_final_comes_over_the_winch_on_the_takeoff_course_and_the_slide_catches_forward() {
     let c = takeoff_course_cycle(true);
     let r = &c.landing;
+    assert_eq!(r.outcome, Some(LandingOutcome::Landed), "{r:?}");
     // The legs fly behind the station and the final comes over the winch onto the deck,
     // heading along the take-off course (the deck judges the heading against it).
     let td = r.events.touchdown.expect("no touchdown");
     assert!(td.heading_error_rad.abs() < 0.1, "{td:?}");
-    assert!(td.across_m.abs() < 0.1 && td.sink_speed_m_s < 1.0, "{td:?}");
     let v = c.log.records.iter().find(|x| x.t_s >= td.t_s).unwrap();
     assert!(v.velocity_xyz_m_s[0] > 8.0, "{v:?}");
+    // The slide caught it running forward from its waiting travel near the rails' start, and
+    // holds it at rest short of the rails' end.
+    let latch = r.events.latch.unwrap();
+    let at_latch = c.log.records.iter().find(|x| x.t_s >= latch.t_s).unwrap();
+    assert!(at_latch.slide_speed_m_s > 5.0, "{at_latch:?}");
+    let last = c.log.records.last().unwrap();
+    assert!(last.on_slide && last.slide_position_m < 4.5 && last.slide_position_m > 1.0);
     // The feed-forward keeps the line slight all the way (no snap when the legs turn away).
     assert!(r.approach_tension_max_n.unwrap() < 20.0, "{r:?}");
-    // What is still missed (docs/controller.md): the aircraft, 1.8 m/s faster than the slide at
-    // its 10.4 m/s, does not reach the cradle before the rails' end.
-    assert_ne!(r.outcome, Some(LandingOutcome::Landed), "{r:?}");
-    assert_eq!(r.cause.as_deref(), Some("overrun"), "{r:?}");
 }
 
 #[test]
@@ -124,4 +136,40 @@ fn takeoff_course_legs_without_the_link_feed_forward_snap_the_line_and_never_rea
     assert!(r.events.touchdown.is_none(), "{r:?}");
     assert!(r.approach_tension_max_n.unwrap() > 100.0, "{r:?}");
     assert_eq!(r.cause.as_deref(), Some("ground_contact"), "{r:?}");
+}
+
+/// Landed cycles in seeds 1-10 of the front and gusty winds.
+fn landed_in_front_and_gusty(patch: impl Fn(&mut CycleParams)) -> usize {
+    ["front", "gusty"]
+        .iter()
+        .flat_map(|w| (1..=10).map(move |s| (*w, s)))
+        .filter(|(w, s)| {
+            let mut p = CycleParams::preset(w).unwrap();
+            patch(&mut p);
+            run_cycle(&p, *s).unwrap().landing.outcome == Some(LandingOutcome::Landed)
+        })
+        .count()
+}
+
+#[test]
+fn landing_into_the_wind_lands_more_of_the_front_and_gusty_cycles_than_over_the_rails_end() {
+    use tetherfly_core::controller::LandingParams;
+    use tetherfly_core::ground_station::RailsApproach;
+    // The default: on the take-off course, a head wind on the final (measured 7 of 20).
+    let into_wind = landed_in_front_and_gusty(|_| {});
+    // The earlier design: over the rails' end, a tail wind on the final, the catch on the
+    // link's distance, no feed-forward, no thrust on the height error (measured 2 of 20).
+    let over_end = landed_in_front_and_gusty(|p| {
+        let s = &mut p.mission.sim.ground_station.landing;
+        s.approach = RailsApproach::RailsEnd;
+        s.winch_on_link = false;
+        s.catch_along_rails = false;
+        p.landing = Some(LandingParams {
+            glide_slope_rad: 0.07,
+            final_thrust_gain_n_m: 0.0,
+            ..LandingParams::for_station(&p.mission.sim)
+        });
+    });
+    assert!(into_wind >= 6, "{into_wind} of 20");
+    assert!(over_end <= 3, "{over_end} of 20");
 }

@@ -82,6 +82,8 @@ pub struct LandingGuidance {
     side: f64,
     /// The flight-path integral (rad).
     path_integral_rad: f64,
+    /// Thrust gain K_m of eq. 15 (kg/m): the airspeed reference that asks a given thrust.
+    k_m_kg_m: f64,
 }
 
 impl LandingGuidance {
@@ -105,6 +107,7 @@ impl LandingGuidance {
             phase: Phase::LandingOutbound,
             side: 1.0,
             path_integral_rad: 0.0,
+            k_m_kg_m: low.k_m_kg_m,
         })
     }
 
@@ -314,6 +317,20 @@ impl LandingGuidance {
             }
         };
         self.last_pitch_ref_rad = pitch_rad;
+        // Below the glide path in the final and the flare, thrust on the height error: eq.
+        // 15's law gives none above its reference, and the wind's shear near the deck takes
+        // airspeed off faster than the pitch loop can trade (docs/controller.md). The thrust
+        // T = K_T (Z_ref - Z) is asked through eq. 15: v_ref^2 = V^2 + T / K_m.
+        let below_m = on_slope - pz;
+        let airspeed = if matches!(self.phase, Phase::LandingFinal | Phase::LandingFlare)
+            && below_m > 0.0
+            && p.final_thrust_gain_n_m > 0.0
+        {
+            let v = meas.airspeed_m_s.max(0.0);
+            airspeed.max((v * v + p.final_thrust_gain_n_m * below_m / self.k_m_kg_m).sqrt())
+        } else {
+            airspeed
+        };
         LandingOutput {
             refs: References {
                 roll_rad,

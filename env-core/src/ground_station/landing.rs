@@ -44,16 +44,14 @@ use crate::error::{ParamError, check_positive, check_range};
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RailsApproach {
-    /// Over the rails' end toward the winch, on the take-off course reversed, the slide
-    /// running back toward the winch: the paper's front wind is a tail wind on this final.
-    #[default]
-    RailsEnd,
     /// Over the winch and the rails' start, on the take-off course, the slide catching the
     /// aircraft running forward as at the launch: into the wind the rails are laid against
-    /// (the paper's front wind, Sec. IV-B, is a head wind on this final). The station, the
-    /// deck and the verdict support it; the landing guidance's legs before the final do not
-    /// fly it yet (docs/controller.md, "Landing into the wind").
+    /// (the paper's front wind, Sec. IV-B, is a head wind on this final).
+    #[default]
     TakeoffCourse,
+    /// Over the rails' end toward the winch, on the take-off course reversed, the slide
+    /// running back toward the winch: the paper's front wind is a tail wind on this final.
+    RailsEnd,
 }
 
 impl RailsApproach {
@@ -119,13 +117,12 @@ pub struct LandingStationParams {
     /// Fastest reel-out line speed of the tension law (m/s). [EST: the flight law's 20 m/s]
     /// (default: 20)
     pub max_speed_m_s: f64,
-    /// Which end of the rails the final comes over (see [`RailsApproach`]). [EST, measured:
-    /// over the rails' end the paper's front wind is a tail wind, 13-14 m/s over the ground at
-    /// the deck, and the slide's drive tops out at 10.4 m/s (Table I's 208 rad/s on the 0.05 m
-    /// pulley) with the latch taking 3 m/s more: 13 of 30 front-wind cycles touched down and
-    /// ran off the rails unlatched (docs/controller.md); on the take-off course the same wind
-    /// takes 3-4 m/s off, but the guidance's legs do not fly that geometry yet] (default:
-    /// rails_end)
+    /// Which end of the rails the final comes over (see [`RailsApproach`]). [DERIVED,
+    /// measured: over the rails' end the paper's front wind is a tail wind, 13-14 m/s over the
+    /// ground at the deck, and the slide's drive tops out at 10.4 m/s (Table I's 208 rad/s on
+    /// the 0.05 m pulley) with the latch taking 3 m/s more: 13 of 30 front-wind cycles touched
+    /// down and ran off the rails unlatched; on the take-off course the same wind takes 3-4 m/s
+    /// off (9.5 m/s over the ground at the deck), docs/controller.md] (default: takeoff_course)
     pub approach: RailsApproach,
     /// Rails the catch has ahead of the waiting slide (m): the slide waits this far from the
     /// end of the rails it runs toward, i.e. at slide travel `wait_position_m` for the final
@@ -164,10 +161,19 @@ pub struct LandingStationParams {
     /// measured: on the take-off course the legs before the final fly toward the station and
     /// away from it again; without the feed-forward the slack of the inbound leg ended against
     /// a winch still reeling in at 6.5 m/s while the aircraft flew away, a snap that stalled it
-    /// (calm air, 30 of 30 cycles lost before the final); over the rails' end it costs the
-    /// calm landings (30 of 30 overran: the slack the law kept near the station is gone and
-    /// the line pulls the glider off its path), so it is off for that final] (default: false)
+    /// (calm air, 30 of 30 cycles lost before the final); with the feed-forward every cycle
+    /// reaches the deck and the approach's largest tension fell from 37 to 5 N. Over the rails'
+    /// end it costs the calm landings (30 of 30 overran), so that final wants it off]
+    /// (default: true)
     pub winch_on_link: bool,
+    /// Once following, the catch puts the cradle's holding point under the aircraft by the
+    /// aircraft's signed offset along the rails and its rate, sent over the landing link:
+    /// s'_ref = v_air + K_L e, with e the aircraft's offset ahead of the holding point. The
+    /// unsigned distance from the pulley cannot tell an aircraft above or ahead of the cradle
+    /// from one behind it, so it slows the slide when the aircraft is over the cradle. [EST,
+    /// measured on the take-off course, 30 seeds a wind: front-wind landings 3 -> 11 of 30]
+    /// (default: true)
+    pub catch_along_rails: bool,
 }
 
 impl Default for LandingStationParams {
@@ -191,7 +197,8 @@ impl Default for LandingStationParams {
             catch_gain_1_s: 5.0,
             end_margin_m: 0.1,
             catch_on_link: true,
-            winch_on_link: false,
+            winch_on_link: true,
+            catch_along_rails: true,
         }
     }
 }
@@ -418,13 +425,14 @@ impl LandingStation {
     }
 
     /// The slide's speed reference (m/s) for a substep of `dt_s`, from the free line's length
-    /// and rate (m, m/s) measured at the substep's start.
+    /// and rate (m, m/s) measured at the substep's start (or the link's distance and rate)
+    /// and, with `catch_along_rails`, the link's along-rails offset and rate.
     pub(crate) fn slide_reference_m_s(
         &mut self,
         sp: &SlideParams,
         slide: &Slide,
-        free_length_m: f64,
-        free_length_rate_m_s: f64,
+        (free_length_m, free_length_rate_m_s): (f64, f64),
+        along: Option<(f64, f64)>,
         dt_s: f64,
     ) -> f64 {
         let p = self.params;
@@ -443,8 +451,13 @@ impl LandingStation {
                     .clamp(-p.reposition_speed_m_s, p.reposition_speed_m_s)
             }
             CatchPhase::Following => {
-                let v_air = side * free_length_rate_m_s + v;
-                let wanted = v_air + side * p.catch_gain_1_s * (free_length_m - p.target_length_m);
+                let wanted = match along {
+                    Some((e, e_rate)) => v + e_rate + p.catch_gain_1_s * e,
+                    None => {
+                        let v_air = side * free_length_rate_m_s + v;
+                        v_air + side * p.catch_gain_1_s * (free_length_m - p.target_length_m)
+                    }
+                };
                 // Never faster than what can still stop within the rails' margins.
                 let back = (2.0 * b * (s - p.end_margin_m).max(0.0)).sqrt();
                 let ahead = (2.0 * b * (sp.rail_length_m - p.end_margin_m - s).max(0.0)).sqrt();
@@ -473,8 +486,14 @@ impl LandingStation {
 mod tests {
     use super::*;
 
+    /// The landing mode over the rails' end, on the spring alone.
     fn station() -> LandingStation {
-        LandingStation::new(&LandingStationParams::default(), 60.0, 0.01, 0.0, 0.0)
+        let p = LandingStationParams {
+            approach: RailsApproach::RailsEnd,
+            winch_on_link: false,
+            ..LandingStationParams::default()
+        };
+        LandingStation::new(&p, 60.0, 0.01, 0.0, 0.0)
     }
 
     #[test]
@@ -525,29 +544,33 @@ mod tests {
         let mut slide = Slide::at_start();
         slide.position_m = 3.0;
         // Far away: toward the waiting position, k_hold (4.2 - 3.0) = 12 m/s bounded to 0.5.
-        let v = l.slide_reference_m_s(&sp, &slide, 30.0, -10.0, 1e-3);
+        let v = l.slide_reference_m_s(&sp, &slide, (30.0, -10.0), None, 1e-3);
         assert_eq!(l.catch, CatchPhase::Waiting);
         assert!((v - 0.5).abs() < 1e-12);
         // Within the engage length: follow. At 4.2 m, at rest, line 2 m long closing at
         // 10 m/s: v_air = -10, wanted = -10 + 5 (2 - 0.32) = -1.6 m/s.
         slide.position_m = 4.2;
-        let v = l.slide_reference_m_s(&sp, &slide, 2.0, -10.0, 1e-3);
+        let v = l.slide_reference_m_s(&sp, &slide, (2.0, -10.0), None, 1e-3);
         assert_eq!(l.catch, CatchPhase::Following);
         assert!((v + 1.6).abs() < 1e-12);
         // Near the rails' start the braking envelope bounds it: at 0.6 m, sqrt(2 45 0.5).
         slide.position_m = 0.6;
         slide.speed_m_s = -9.0;
-        let v = l.slide_reference_m_s(&sp, &slide, 0.32, 0.0, 1e-3);
+        let v = l.slide_reference_m_s(&sp, &slide, (0.32, 0.0), None, 1e-3);
         assert!((v + (2.0f64 * 45.0 * 0.5).sqrt()).abs() < 1e-12, "{v}");
         // The latch: brake at b from the slide's speed, 45 mm/s per ms, then hold.
         l.latch(-9.0);
-        let v = l.slide_reference_m_s(&sp, &slide, 0.32, 0.0, 1e-3);
+        let v = l.slide_reference_m_s(&sp, &slide, (0.32, 0.0), None, 1e-3);
         assert!((v + 9.0 - 0.045).abs() < 1e-12);
         for _ in 0..300 {
-            l.slide_reference_m_s(&sp, &slide, 0.32, 0.0, 1e-3);
+            l.slide_reference_m_s(&sp, &slide, (0.32, 0.0), None, 1e-3);
         }
         assert_eq!(l.catch, CatchPhase::Braking);
-        assert!(l.slide_reference_m_s(&sp, &slide, 0.32, 0.0, 1e-3).abs() < 1e-12);
+        assert!(
+            l.slide_reference_m_s(&sp, &slide, (0.32, 0.0), None, 1e-3)
+                .abs()
+                < 1e-12
+        );
     }
 
     #[test]
@@ -567,18 +590,25 @@ mod tests {
         let mut slide = Slide::at_start();
         slide.position_m = 1.0;
         // Far away: back toward the waiting travel 0.3 m, bounded to the 0.5 m/s.
-        let v = l.slide_reference_m_s(&sp, &slide, 30.0, -10.0, 1e-3);
+        let v = l.slide_reference_m_s(&sp, &slide, (30.0, -10.0), None, 1e-3);
         assert!((v + 0.5).abs() < 1e-12, "{v}");
         // The aircraft 2 m behind the pulley closing at 10 m/s: it flies +X at 10 m/s, and the
         // slide backs toward it at 5 (2 - 0.32) - 10 = 1.6 m/s, the mirror of the rails'-end case.
         slide.position_m = 0.3;
-        let v = l.slide_reference_m_s(&sp, &slide, 2.0, -10.0, 1e-3);
+        let v = l.slide_reference_m_s(&sp, &slide, (2.0, -10.0), None, 1e-3);
         assert_eq!(l.catch, CatchPhase::Following);
         assert!((v - 1.6).abs() < 1e-12, "{v}");
+        // On the along-rails report the catch puts the holding point under the aircraft: the
+        // aircraft 0.2 m ahead of it, closing on the slide at 1 m/s, the slide at 5 m/s:
+        // 5 + 1 + 5 0.2 = 7 m/s, whatever the distance says.
+        slide.position_m = 2.0;
+        slide.speed_m_s = 5.0;
+        let v = l.slide_reference_m_s(&sp, &slide, (0.4, -1.0), Some((0.2, 1.0)), 1e-3);
+        assert!((v - 7.0).abs() < 1e-12, "{v}");
         // The braking envelope bounds it toward the rails' end: at 4.0 m, sqrt(2 45 0.4).
         slide.position_m = 4.0;
         slide.speed_m_s = 9.0;
-        let v = l.slide_reference_m_s(&sp, &slide, 0.32, 0.0, 1e-3);
+        let v = l.slide_reference_m_s(&sp, &slide, (0.32, 0.0), None, 1e-3);
         assert!((v - (2.0f64 * 45.0 * 0.4).sqrt()).abs() < 1e-12, "{v}");
     }
 

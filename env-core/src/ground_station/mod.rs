@@ -167,6 +167,10 @@ pub struct GroundStation {
     /// The landing link's report for the next step: the aircraft's distance from the slide's
     /// pulley and its rate (m, m/s) ([`GroundStation::set_landing_link`]).
     landing_link: Option<(f64, f64)>,
+    /// The landing link's along-rails report: the aircraft's offset from the cradle's holding
+    /// point along the rails and its rate relative to the slide (m, m/s)
+    /// ([`GroundStation::set_landing_along`]).
+    landing_along: Option<(f64, f64)>,
     last_slide_acceleration_m_s2: f64,
     rejected_inputs: u64,
 }
@@ -203,6 +207,7 @@ impl GroundStation {
             reel_command_rad_s: None,
             landing: None,
             landing_link: None,
+            landing_along: None,
             last_slide_acceleration_m_s2: 0.0,
             rejected_inputs: 0,
         })
@@ -268,8 +273,14 @@ impl GroundStation {
                     Some(link) if p.landing.catch_on_link => link,
                     _ => (free_m, free_rate_m_s),
                 };
-                let v_ref =
-                    landing.slide_reference_m_s(&p.slide, &self.slide, catch_m, catch_rate_m_s, h);
+                let along = self.landing_along.filter(|_| p.landing.catch_along_rails);
+                let v_ref = landing.slide_reference_m_s(
+                    &p.slide,
+                    &self.slide,
+                    (catch_m, catch_rate_m_s),
+                    along,
+                    h,
+                );
                 self.slide.drive(&p.slide, v_ref, 0.0, load, h);
                 landing.line_ref_m_s / p.winch.drum_radius_m
             } else {
@@ -297,6 +308,13 @@ impl GroundStation {
     /// `landing.catch_on_link`); `None` falls back to the free line.
     pub fn set_landing_link(&mut self, report: Option<(f64, f64)>) {
         self.landing_link = report.filter(|(d, r)| d.is_finite() && r.is_finite());
+    }
+
+    /// The landing link's along-rails report: the aircraft's offset from the cradle's holding
+    /// point along the rails (positive in the rails' direction) and its rate relative to the
+    /// slide (m, m/s), for the catch of the next steps (with `landing.catch_along_rails`).
+    pub fn set_landing_along(&mut self, report: Option<(f64, f64)>) {
+        self.landing_along = report.filter(|(e, r)| e.is_finite() && r.is_finite());
     }
 
     /// Enters the landing mode at `t_s` (the landing order): from the next step the winch

@@ -14,11 +14,11 @@ pub struct LandingParams {
     /// the final flies a's reverse. The rails' course gamma_to for a final over the rails'
     /// end, gamma_to + pi on the take-off course
     /// ([`crate::ground_station::RailsApproach`]). [DERIVED from the default station: the
-    /// take-off course 0, the final over the rails' end] (default: 0)
+    /// take-off course 0, the final on it] (default: pi)
     pub rails_course_rad: f64,
     /// Touchdown point p_td (X, Y, Z) (m): the cradle's holding point at the slide's waiting
-    /// position, at the deck's height. [DERIVED from the default station: 4.2 m + 0.1 m, deck
-    /// 1.25 m] (default: [4.3, 0, 1.25])
+    /// position, at the deck's height. [DERIVED from the default station: the slide waits at
+    /// 4.5 - 4.2 = 0.3 m of travel, + 0.1 m, deck 1.25 m] (default: [0.4, 0, 1.25])
     pub touchdown_xyz_m: [f64; 3],
     /// Along-axis distance D_out of the turn-in point (m). [EST: the glide path from Z_app
     /// (about 90 m) plus the 180 degree turn's radius and its settling; the line's 150 m
@@ -29,11 +29,12 @@ pub struct LandingParams {
     /// axis] (default: 40)
     pub outbound_offset_m: f64,
     /// Approach altitude Z_app above ground (m). [EST: below the eight, high enough for the
-    /// turn's sag] (default: 12)
+    /// turn's sag] (default: 6)
     pub approach_altitude_m: f64,
-    /// Glide-path angle gamma_gs, positive descending (rad). [EST: 7 degrees, steeper than the
-    /// 4-5 degree RC-glider habit so that the final fits in the tether's reach; the glider's
-    /// clean glide is 7.8 degrees at 13 m/s, so thrust stays positive] (default: 0.122)
+    /// Glide-path angle gamma_gs, positive descending (rad). [EST, measured: the glider holds
+    /// 4 degrees at 11-12 m/s with no thrust; on the take-off course 3.4 degrees (0.06) landed
+    /// 22 of 90 paper-wind cycles against 17 with 4 and 20 with 3.7, the sink at the deck 0.6
+    /// against 0.7 m/s, 30 seeds a wind] (default: 0.06)
     pub glide_slope_rad: f64,
     /// Look-ahead L_la of the axis-following law (m). [EST: a lateral time constant L_la / V
     /// of about 3 s, three times the course loop's 1 / K_phi] (default: 30)
@@ -78,6 +79,12 @@ pub struct LandingParams {
     pub max_flight_path_rad: f64,
     /// Roll bound in the final phi_final (rad). [EST: 15 degrees] (default: 0.26)
     pub final_roll_limit_rad: f64,
+    /// Thrust per metre below the glide path in the final and the flare, K_T (N/m); 0 leaves
+    /// the thrust to eq. 15 alone. [EST, measured (30 seeds a wind, the final on the take-off
+    /// course): without it the head wind's shear near the deck left the front-wind finals
+    /// 0.1-0.5 m low, 22 of 30 struck the deck's end; with 15 N/m (2 N at 0.13 m below the
+    /// path) 3 of 30; 5 and 40 N/m landed fewer] (default: 15)
+    pub final_thrust_gain_n_m: f64,
     /// Time constant tau_flare of the flare's sink law h' = -h / tau (s). [EST] (default: 0.5)
     pub flare_time_constant_s: f64,
     /// Sink speed kept down to the touchdown (m/s). [EST: the touchdown box's 1 m/s over
@@ -134,12 +141,12 @@ pub struct LandingParams {
 impl Default for LandingParams {
     fn default() -> Self {
         Self {
-            rails_course_rad: 0.0,
-            touchdown_xyz_m: [4.3, 0.0, 1.25],
+            rails_course_rad: std::f64::consts::PI,
+            touchdown_xyz_m: [0.4, 0.0, 1.25],
             outbound_distance_m: 85.0,
             outbound_offset_m: 40.0,
             approach_altitude_m: 6.0,
-            glide_slope_rad: 0.07,
+            glide_slope_rad: 0.06,
             lookahead_m: 30.0,
             min_lookahead_s: 0.8,
             final_distance_m: 50.0,
@@ -153,6 +160,7 @@ impl Default for LandingParams {
             flight_path_integral_limit_rad: 0.4,
             max_flight_path_rad: 0.21,
             final_roll_limit_rad: 0.26,
+            final_thrust_gain_n_m: 15.0,
             flare_time_constant_s: 0.5,
             touchdown_sink_m_s: 0.3,
             flare_roll_limit_rad: 0.1,
@@ -309,6 +317,13 @@ impl LandingParams {
             self.final_roll_limit_rad,
             1.0,
             "rad",
+        )?;
+        check_range(
+            &f("final_thrust_gain_n_m"),
+            self.final_thrust_gain_n_m,
+            0.0,
+            1000.0,
+            "N/m",
         )?;
         check_positive(
             &f("flare_time_constant_s"),
