@@ -28,7 +28,9 @@ def test_calm_cycle_lands_on_the_cradle() -> None:
     fig = plot_approaches([("calm", traj, report)])
     assert len(fig.axes) == 2
     zoomed = plot_approaches([("calm", traj, report)], zoom_m=30.0)
-    assert len(zoomed.axes) == 4 and zoomed.axes[1].get_xlim() == (30.0, -2.0)
+    # The final comes over the winch on the take-off course (from -X): the approach on the
+    # left, the 4.5 m rails and 2 m beyond on the right.
+    assert len(zoomed.axes) == 4 and zoomed.axes[1].get_xlim() == (4.5 - 30.0, 4.5 + 2.0)
 
 
 def test_the_simplified_plant_is_refused_by_name() -> None:

@@ -130,9 +130,13 @@ def plot_approaches(
                 top.plot(q[0], q[1], "x", color=color)
                 side.plot(q[0], q[2], "x", color=color)
     deck_m = None
+    # The final comes over the winch on the take-off course (from -X) or over the rails' end
+    # (from +X); the views put the approach on the left either way.
+    rails_m, over_end = 4.5, False
     if flights:
         cfg = flights[0][1].config
         rails_m = cfg["sim"]["ground_station"]["slide"]["rail_length_m"]
+        over_end = cfg["sim"]["ground_station"]["landing"]["approach"] == "rails_end"
         launcher = cfg["sim"]["launcher"]
         deck_m = launcher["rail_height_m"] + launcher["cradle_offset_m"][1]
         half_w = cfg["sim"]["deck"]["half_width_m"]
@@ -156,12 +160,12 @@ def plot_approaches(
             top.legend(loc="upper right", fontsize=7)
             side.legend(loc="upper right", fontsize=7)
             for ax in (top, side):
-                ax.set_xlim(reach_m, -10.0)
+                ax.set_xlim(*((reach_m, -10.0) if over_end else (-reach_m, rails_m + 10.0)))
         else:
             top.set_title(f"the last {zoom_m:g} m, at the deck's scale")
             side.set_title("the last metres: height")
             for ax in (top, side):
-                ax.set_xlim(zoom_m, -2.0)
+                ax.set_xlim(*((zoom_m, -2.0) if over_end else (rails_m - zoom_m, rails_m + 2.0)))
             top.set_ylim(-1.0, 1.0)
             if deck_m is not None:
                 side.set_ylim(deck_m - 0.5, deck_m + 3.0)

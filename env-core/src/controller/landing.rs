@@ -2,12 +2,15 @@
 //! aircraft from the figure-of-eight back onto the slide's cradle, on the paper's low-level
 //! loops (eqs. 10-16) unchanged, so that every gain of the cascade keeps its meaning.
 //!
-//! Geometry. The rails' axis a = (cos gamma_to, sin gamma_to) and its right n; the touchdown
+//! Geometry. The landing axis a = (cos chi_a, sin chi_a), `LandingParams::rails_course_rad`,
+//! points from the touchdown point out to the approach side, and n is its right; the touchdown
 //! point p_td is the cradle's holding point where the slide waits
-//! (`ground_station::LandingStationParams::wait_position_m`), at the deck's height. The aircraft
-//! approaches toward the station, on the rails' course reversed (gamma_to + pi), as the line
-//! trails from the slide's pulley: "a slight tension on the line is kept, while the control
-//! surfaces align the aircraft with the rails" (Nguyen-Van et al., ACC 2016, arXiv 1510.01088).
+//! (`ground_station::LandingStationParams::wait_travel_m`), at the deck's height. The aircraft
+//! approaches toward the station along -a, as the line trails from the slide's pulley: "a slight
+//! tension on the line is kept, while the control surfaces align the aircraft with the rails"
+//! (Nguyen-Van et al., ACC 2016, arXiv 1510.01088). By default the final flies the take-off
+//! course (chi_a = gamma_to + pi: into the wind the rails face); over the rails' end it flies
+//! gamma_to + pi (chi_a = gamma_to) ([`crate::ground_station::RailsApproach`]).
 //! Along-axis distance x = (p - p_td) . a (positive on the approach side), lateral y =
 //! (p - p_td) . n.
 //!

@@ -83,7 +83,8 @@ pub struct LandingParams {
     /// the thrust to eq. 15 alone. [EST, measured (30 seeds a wind, the final on the take-off
     /// course): without it the head wind's shear near the deck left the front-wind finals
     /// 0.1-0.5 m low, 22 of 30 struck the deck's end; with 15 N/m (2 N at 0.13 m below the
-    /// path) 3 of 30; 5 and 40 N/m landed fewer] (default: 15)
+    /// path) 3 of 30; with the defaults 8, 15, 30 N/m landed 25, 22, 17 of the 90 paper-wind
+    /// cycles, within the seeds' noise of each other] (default: 15)
     pub final_thrust_gain_n_m: f64,
     /// Time constant tau_flare of the flare's sink law h' = -h / tau (s). [EST] (default: 0.5)
     pub flare_time_constant_s: f64,
