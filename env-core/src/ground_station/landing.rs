@@ -162,7 +162,7 @@ pub struct LandingStationParams {
     /// away from it again; without the feed-forward the slack of the inbound leg ended against
     /// a winch still reeling in at 6.5 m/s while the aircraft flew away, a snap that stalled it
     /// (calm air, 30 of 30 cycles lost before the final); with the feed-forward every cycle
-    /// reaches the deck and the approach's largest tension fell from 37 to 5 N. Over the rails'
+    /// reaches the deck, and the approach's largest tension is 5-14 N (IQM per wind) against 37-300 N. Over the rails'
     /// end it costs the calm landings (30 of 30 overran), so that final wants it off]
     /// (default: true)
     pub winch_on_link: bool,
