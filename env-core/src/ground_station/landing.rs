@@ -160,11 +160,11 @@ pub struct LandingStationParams {
     /// carrying the approach speed (the coordinated law's structure, docs/controller.md). [EST,
     /// measured: on the take-off course the legs before the final fly toward the station and
     /// away from it again; without the feed-forward the slack of the inbound leg ended against
-    /// a winch still reeling in at 6.5 m/s while the aircraft flew away, a snap that stalled it
+    /// a winch still reeling in at 10 m/s while the aircraft flew away, a snap that stalled it
     /// (calm air, 30 of 30 cycles lost before the final); with the feed-forward every cycle
-    /// reaches the deck, and the approach's largest tension is 5-14 N (IQM per wind) against 37-300 N. Over the rails'
-    /// end it costs the calm landings (30 of 30 overran), so that final wants it off]
-    /// (default: true)
+    /// reaches the deck, and the approach's largest tension is 5-14 N (IQM per wind) against
+    /// 37-300 N. Over the rails' end it costs the calm landings (30 of 30 overran), so that
+    /// final wants it off] (default: true)
     pub winch_on_link: bool,
     /// Once following, the catch puts the cradle's holding point under the aircraft by the
     /// aircraft's signed offset along the rails and its rate, sent over the landing link:
