@@ -2,12 +2,15 @@
 //! aircraft from the figure-of-eight back onto the slide's cradle, on the paper's low-level
 //! loops (eqs. 10-16) unchanged, so that every gain of the cascade keeps its meaning.
 //!
-//! Geometry. The rails' axis a = (cos gamma_to, sin gamma_to) and its right n; the touchdown
+//! Geometry. The landing axis a = (cos chi_a, sin chi_a), `LandingParams::rails_course_rad`,
+//! points from the touchdown point out to the approach side, and n is its right; the touchdown
 //! point p_td is the cradle's holding point where the slide waits
-//! (`ground_station::LandingStationParams::wait_position_m`), at the deck's height. The aircraft
-//! approaches toward the station, on the rails' course reversed (gamma_to + pi), as the line
-//! trails from the slide's pulley: "a slight tension on the line is kept, while the control
-//! surfaces align the aircraft with the rails" (Nguyen-Van et al., ACC 2016, arXiv 1510.01088).
+//! (`ground_station::LandingStationParams::wait_travel_m`), at the deck's height. The aircraft
+//! approaches toward the station along -a, as the line trails from the slide's pulley: "a slight
+//! tension on the line is kept, while the control surfaces align the aircraft with the rails"
+//! (Nguyen-Van et al., ACC 2016, arXiv 1510.01088). By default the final flies the take-off
+//! course (chi_a = gamma_to + pi: into the wind the rails face); over the rails' end it flies
+//! gamma_to + pi (chi_a = gamma_to) ([`crate::ground_station::RailsApproach`]).
 //! Along-axis distance x = (p - p_td) . a (positive on the approach side), lateral y =
 //! (p - p_td) . n.
 //!
@@ -82,6 +85,8 @@ pub struct LandingGuidance {
     side: f64,
     /// The flight-path integral (rad).
     path_integral_rad: f64,
+    /// Thrust gain K_m of eq. 15 (kg/m): the airspeed reference that asks a given thrust.
+    k_m_kg_m: f64,
 }
 
 impl LandingGuidance {
@@ -105,6 +110,7 @@ impl LandingGuidance {
             phase: Phase::LandingOutbound,
             side: 1.0,
             path_integral_rad: 0.0,
+            k_m_kg_m: low.k_m_kg_m,
         })
     }
 
@@ -314,6 +320,20 @@ impl LandingGuidance {
             }
         };
         self.last_pitch_ref_rad = pitch_rad;
+        // Below the glide path in the final and the flare, thrust on the height error: eq.
+        // 15's law gives none above its reference, and the wind's shear near the deck takes
+        // airspeed off faster than the pitch loop can trade (docs/controller.md). The thrust
+        // T = K_T (Z_ref - Z) is asked through eq. 15: v_ref^2 = V^2 + T / K_m.
+        let below_m = on_slope - pz;
+        let airspeed = if matches!(self.phase, Phase::LandingFinal | Phase::LandingFlare)
+            && below_m > 0.0
+            && p.final_thrust_gain_n_m > 0.0
+        {
+            let v = meas.airspeed_m_s.max(0.0);
+            airspeed.max((v * v + p.final_thrust_gain_n_m * below_m / self.k_m_kg_m).sqrt())
+        } else {
+            airspeed
+        };
         LandingOutput {
             refs: References {
                 roll_rad,
