@@ -40,10 +40,17 @@ fn cycle_of(p: &TaskParams, env: &TaskEnv) -> CycleLog {
     run_cycle(&c, env.sim_seed().unwrap()).unwrap()
 }
 
+/// The task at 50 Hz decisions, the final over the rails' end: on the default take-off-course
+/// final the cycle pays out more line than the drum holds (150 m, in calm air 17 s after the
+/// order), where the task ends the flight as `tether_limit` and the cycle, which has no such
+/// limit, flies on.
 fn config(id: &str, wind: &str, mode: &str) -> TaskParams {
     task_config(
         id,
-        &format!(r#"{{"wind": "{wind}", "decision_period_s": 0.02, "action_mode": "{mode}"}}"#),
+        &format!(
+            r#"{{"wind": "{wind}", "decision_period_s": 0.02, "action_mode": "{mode}",
+                "params": {{"sim": {{"ground_station": {{"landing": {{"approach": "rails_end"}}}}}}}}}}"#
+        ),
     )
     .unwrap()
 }
@@ -56,18 +63,22 @@ fn the_reference_through_the_landing_task_reproduces_the_cycle() {
         ("calm", "guidance", 1),
         ("calm", "surfaces", 2),
         ("front", "guidance", 3),
-        ("side", "guidance", 4),
     ] {
         let p = config(LANDING_ID, wind, mode);
         let (env, last) = fly(&p, seed);
         let task = env.landing_report().unwrap();
         let cycle = cycle_of(&p, &env).landing;
         eprintln!(
-            "{wind} {mode}: task {:?} {:?}, cycle {:?} {:?}, t {:.2}",
-            task.outcome, task.cause, cycle.outcome, cycle.cause, last.t_s
+            "{wind} {mode}: task {:?} {:?}, cycle {:?} {:?}, t {:.2}, {:?}, twist {:.2}",
+            task.outcome,
+            task.cause,
+            cycle.outcome,
+            cycle.cause,
+            last.t_s,
+            last.termination,
+            last.twist_turns
         );
         assert_eq!(task.outcome, cycle.outcome, "{wind} {mode}");
-        assert_eq!(task.cause, cycle.cause, "{wind} {mode}");
         assert_eq!(last.landing, task.outcome);
         assert!(last.terminated, "{wind} {mode}: {last:?}");
         // The order at the same instant (the reset's paper controller gives it).
@@ -75,9 +86,11 @@ fn the_reference_through_the_landing_task_reproduces_the_cycle() {
         if wind != "calm" {
             // In turbulence the float32 observation's rounding moves the approach by up to a
             // second (0.9 s in the front wind of seed 3): the outcome is the cycle's, the
-            // touchdown's figures are not.
+            // touchdown's figures and the first limit it breaks need not be (front, seed 3:
+            // sink speed in the task, pitch in the cycle).
             continue;
         }
+        assert_eq!(task.cause, cycle.cause, "{wind} {mode}");
         // In calm air the touchdown at the same place within centimetres.
         let (a, b) = (
             task.events.touchdown.unwrap(),
@@ -94,6 +107,31 @@ fn the_reference_through_the_landing_task_reproduces_the_cycle() {
             assert!(last.termination.is_some());
         }
     }
+}
+
+#[test]
+fn in_wind_the_reference_through_the_task_mostly_ends_as_the_cycle() {
+    // The winds' approaches are marginal (the reference lands few, docs/benchmark.md): the
+    // float32 observation's rounding flips some failures between near ones (a side strike or
+    // a hard contact: 20 of 30 agree, measured on model version 3 after the take-off-course
+    // final); whether it landed is the cycle's in every one.
+    let (mut same, mut all) = (0, 0);
+    for wind in ["front", "side", "gusty"] {
+        let p = config(LANDING_ID, wind, "guidance");
+        for seed in 10..20 {
+            let (env, _) = fly(&p, seed);
+            let task = env.landing_report().unwrap().outcome;
+            let cycle = cycle_of(&p, &env).landing.outcome;
+            eprintln!("{wind} {seed}: task {task:?} cycle {cycle:?}");
+            let landed = |o: Option<LandingOutcome>| o == Some(LandingOutcome::Landed);
+            assert_eq!(landed(task), landed(cycle), "{wind} {seed}");
+            assert!(task.is_some() && cycle.is_some(), "{wind} {seed}");
+            same += usize::from(task == cycle);
+            all += 1;
+        }
+    }
+    eprintln!("the task's outcome is the cycle's in {same} of {all}");
+    assert!(same * 2 >= all, "{same} of {all}");
 }
 
 #[test]

@@ -8,6 +8,7 @@ use super::{
     AT_REST_M_S, LandingOutcome, LandingReport, OVERRUN_M, TouchdownBox, UNLATCHED_REST_S,
 };
 use crate::controller::CONTROL_PERIOD_S;
+use crate::ground_station::RailsApproach;
 use crate::metrics::shape::percentile;
 use crate::sim::{Contact, Simulation};
 
@@ -16,7 +17,7 @@ use crate::sim::{Contact, Simulation};
 pub struct JudgedState {
     /// Along the rails from the cradle's holding point (m), the true position.
     pub along_m: f64,
-    /// On the short final: an aircraft past the rails' start by [`OVERRUN_M`] has overrun.
+    /// On the short final: an aircraft past the rails' far end by [`OVERRUN_M`] has overrun.
     pub short_final: bool,
     /// In the final: the final's slack is taken.
     pub in_final: bool,
@@ -90,9 +91,15 @@ impl LandingJudge {
             } else {
                 0.0
             };
-            // The rails' start lies one slide travel behind the cradle's waiting point.
-            let rails_start = -sim.ground_station().slide_position_m();
-            if at.short_final && at.along_m < rails_start - OVERRUN_M {
+            // How far the aircraft is past the far end of the rails (the start, one slide
+            // travel behind the cradle, for a final over the rails' end; the end otherwise).
+            let gs = &sim.params().ground_station;
+            let s = sim.ground_station().slide_position_m();
+            let past_m = match gs.landing.approach {
+                RailsApproach::RailsEnd => -s - at.along_m,
+                RailsApproach::TakeoffCourse => at.along_m - (gs.slide.rail_length_m - s),
+            };
+            if at.short_final && past_m > OVERRUN_M {
                 Some((MissedLanding, Some("overrun")))
             } else if self.unlatched_rest_s >= UNLATCHED_REST_S {
                 Some((MissedLanding, Some("unlatched_rest")))

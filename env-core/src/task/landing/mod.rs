@@ -143,7 +143,7 @@ impl CradleFrame {
 mod tests;
 
 /// Below this height above the deck (m), or after the touchdown, the agent is on its short
-/// final: past the rails' start by `landing::OVERRUN_M` it has overrun the station. The cycle
+/// final: past the rails' far end by `landing::OVERRUN_M` it has overrun the station. The cycle
 /// asks its guidance's phase (final, flare or roll-out, which fly below the glide path's 3.5 m
 /// at the final's 50 m); the agent has no phase.
 pub const OVERRUN_HEIGHT_M: f64 = 3.0;

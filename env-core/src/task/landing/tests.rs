@@ -66,21 +66,24 @@ fn the_cradle_frame_follows_the_rails_and_the_slide() {
             ..SimParams::default()
         };
         let frame = CradleFrame::new(&sim_params);
-        let g = LandingParams::for_station(&sim_params);
-        let [tx, ty, tz] = g.touchdown_xyz_m;
-        let (s, c) = course.sin_cos();
         let sim = Simulation::new(&sim_params, 0).unwrap();
-        // The guidance's touchdown point is the cradle's holding point at the waiting position
-        // (the slide stands at its start here, one waiting travel behind).
-        let wait = sim_params.ground_station.landing.wait_position_m;
+        // At standstill the cradle holds the aircraft at its holding point, on the deck.
+        let [x0, y0, z0] = sim.true_measurements().position_xyz_m;
+        let at0 = frame.signals(&sim, &sim.true_measurements());
+        assert!(
+            at0.along_m.abs() < 1e-9 && at0.across_m.abs() < 1e-9,
+            "{at0:?}"
+        );
+        assert!(at0.height_m.abs() < 1e-9, "{at0:?}");
+        let (s, c) = course.sin_cos();
         let meas = OnboardMeasurements {
-            position_xyz_m: [tx + 2.0 * c - 0.5 * s, ty + 2.0 * s + 0.5 * c, tz + 3.0],
+            position_xyz_m: [x0 + 2.0 * c - 0.5 * s, y0 + 2.0 * s + 0.5 * c, z0 + 3.0],
             velocity_xyz_m_s: [-10.0 * c, -10.0 * s, -1.0],
             yaw_rad: course + 3.0,
             ..OnboardMeasurements::default()
         };
         let at = frame.signals(&sim, &meas);
-        assert!((at.along_m - (wait + 2.0)).abs() < 1e-9, "{course}: {at:?}");
+        assert!((at.along_m - 2.0).abs() < 1e-9, "{course}: {at:?}");
         assert!((at.across_m - 0.5).abs() < 1e-9, "{course}: {at:?}");
         assert!((at.height_m - 3.0).abs() < 1e-9, "{course}: {at:?}");
         assert!((at.along_speed_m_s + 10.0).abs() < 1e-9);
