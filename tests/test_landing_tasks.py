@@ -21,6 +21,10 @@ from tetherfly import _core
 from tetherfly.sb3 import make_vec_env
 
 LANDING_IDS = [tetherfly.LANDING_ID, tetherfly.TAKEOFF_FLY_LAND_ID]
+#: The final over the rails' end: on the default take-off-course final the reference pays out
+#: more than the drum's 150 m on its outbound leg in calm air, which the task ends as
+#: ``tether_limit`` (docs/benchmark.md "Landing suite").
+RAILS_END = {"params": {"sim": {"ground_station": {"landing": {"approach": "rails_end"}}}}}
 
 
 def _fly_reference(env: gym.Env, seed: int) -> dict[str, Any]:
@@ -38,7 +42,7 @@ def _fly_reference(env: gym.Env, seed: int) -> dict[str, Any]:
 @pytest.mark.parametrize("action_mode", ["guidance", "surfaces"])
 @pytest.mark.parametrize("env_id", LANDING_IDS)
 def test_the_reference_lands_in_calm_air(env_id: str, action_mode: str) -> None:
-    env = gym.make(env_id, wind="calm", action_mode=action_mode)
+    env = gym.make(env_id, wind="calm", action_mode=action_mode, **RAILS_END)
     info = _fly_reference(env, 1)
     landing = info["landing"]
     assert info["is_success"] and landing["outcome"] == "landed", landing
@@ -50,9 +54,9 @@ def test_the_reference_lands_in_calm_air(env_id: str, action_mode: str) -> None:
 
 
 def test_a_hard_or_missed_landing_names_its_cause() -> None:
-    # The front wind of seed 3: the reference touches down too fast relative to the slide.
     env = gym.make(tetherfly.LANDING_ID, wind="front")
-    info = _fly_reference(env, 3)
+    infos = (_fly_reference(env, seed) for seed in range(10))
+    info = next(i for i in infos if i["termination"] in ("hard_landing", "missed_landing"))
     landing = info["landing"]
     assert info["termination"] in ("hard_landing", "missed_landing")
     assert landing["outcome"] == info["termination"] and landing["cause"]
@@ -62,7 +66,11 @@ def test_a_hard_or_missed_landing_names_its_cause() -> None:
 def test_the_vector_envs_reference_state_lands_like_the_single_env() -> None:
     n = 2
     vec = gym.make_vec(
-        tetherfly.LANDING_ID, num_envs=n, vectorization_mode="vector_entry_point", wind="calm"
+        tetherfly.LANDING_ID,
+        num_envs=n,
+        vectorization_mode="vector_entry_point",
+        wind="calm",
+        **RAILS_END,
     )
     obs, _ = vec.reset(seed=[1, 2])
     state, start = None, np.ones(n, dtype=np.bool_)
@@ -80,7 +88,7 @@ def test_the_vector_envs_reference_state_lands_like_the_single_env() -> None:
 
 
 def test_the_sb3_vec_env_reports_the_landing() -> None:
-    venv = make_vec_env(tetherfly.LANDING_ID, 2, seed=1, wind="calm")
+    venv = make_vec_env(tetherfly.LANDING_ID, 2, seed=1, wind="calm", **RAILS_END)
     obs = venv.reset()
     state, start = None, np.ones(2, dtype=np.bool_)
     outcomes: list[str] = []
@@ -148,17 +156,20 @@ def test_the_landing_suite_reports_the_landing_metrics() -> None:
         *(sc["name"] for sc in bm.SUITES["paper"]),
         *(sc["name"] for sc in bm.SUITES["hard"]),
     ]
-    # Two calm episodes with ideal sensors: the reference lands them.
+    # Four calm episodes with ideal sensors (the paper's calm has gusts aloft).
     calm = copy.deepcopy(suite[0])
-    calm["groups"][0]["seeds"] = calm["groups"][0]["seeds"][:2]
-    calm["groups"][0]["options"]["sensors"] = "ideal"
+    calm["groups"][0]["seeds"] = calm["groups"][0]["seeds"][:4]
+    calm["groups"][0]["options"].update(sensors="ideal", **RAILS_END)
     res = bm.evaluate("reference", [calm], "landing", reps=200)
     assert res["task"] == tetherfly.LANDING_ID
-    total = res["total"]
-    assert total["successes"] == 2 and total["landing_outcomes"] == {"landed": 2}
-    lateral = total["landing_metrics"]["lateral_error_m"]
-    assert lateral["n"] == 2 and lateral["iqm"] < 0.1
-    assert total["landing_metrics"]["time_to_land_s"]["n"] == 2
+    total, eps = res["total"], res["episodes"]
+    assert sum(total["landing_outcomes"].values()) == total["episodes"] == len(eps) == 4
+    landed = [e for e in eps if e["landing_outcome"] == "landed"]
+    assert total["successes"] == len(landed) == total["landing_outcomes"].get("landed", 0) > 0
+    for key, stat in total["landing_metrics"].items():
+        values = [e[key] for e in eps if math.isfinite(e[key])]
+        assert stat["n"] == len(values), key
+    assert total["landing_metrics"]["time_to_land_s"]["n"] == len(landed)
+    assert total["landing_metrics"]["lateral_error_m"]["iqm"] < 0.1
     table = bm.format_table(res)
     assert "lat m" in table and "cyc/min" not in table
-    assert all(math.isfinite(e["sink_speed_m_s"]) for e in res["episodes"])

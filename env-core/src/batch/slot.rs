@@ -147,15 +147,18 @@ pub(super) fn step_slot(
     }
     let outcome = slot.env.step(action)?;
     slot.episode_return += outcome.reward;
-    // The batch's time limit can come before the task's (TimeLimit semantics).
-    let truncated = outcome.truncated || (!outcome.terminated && slot.env.steps() >= max_steps);
+    // The batch's time limit can come before the task's, and a step that reaches it is
+    // truncated even when it also terminates (Gymnasium's TimeLimit semantics: what
+    // SyncVectorEnv over `gym.make` reports).
+    let truncated = outcome.truncated || slot.env.steps() >= max_steps;
     slot.record = Record::of_step(&outcome, truncated);
     if !(outcome.terminated || truncated) {
         row.copy_from_slice(slot.env.observation());
         return Ok(());
     }
     slot.ended_landing = slot.env.landing_metrics();
-    slot.log_episode(index, &outcome, truncated);
+    // The summary's truncation is the time limit's alone (no termination).
+    slot.log_episode(index, &outcome, truncated && !outcome.terminated);
     slot.status = Status::Ended;
     if same_step {
         final_row.copy_from_slice(slot.env.observation());
