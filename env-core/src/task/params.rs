@@ -76,8 +76,8 @@ impl TaskKind {
     /// Default decision period (s) of the kind: 0.1 s for the figure-of-eight tasks; 0.02 s,
     /// the on-board controller's own period, for the landing tasks: the deck is 0.4 s of
     /// flight long (4.8 m at 12 m/s), and the reference landing guidance, designed at 50 Hz
-    /// (its lateral and vertical state feedback), diverges on the approach when its references
-    /// are held for 0.1 s (measured: an `envelope` termination in calm air, the line at 650 N).
+    /// (its lateral and vertical state feedback), misses when its references are held longer
+    /// (docs/tasks.md "Landing" has the measurement).
     pub fn default_decision_period_s(self) -> f64 {
         if self.lands() { CONTROL_PERIOD_S } else { 0.1 }
     }
