@@ -1,15 +1,15 @@
 """Compare trained models with the reference policy on the benchmark suites; regenerates the
 README's benchmark table from the shipped files:
 
-    python baselines/compare.py --random --write-docs # the shipped PPO seeds: README, benchmark.md
-    python baselines/compare.py                       # the shipped PPO seeds, both suites
+    python baselines/compare.py --random --write-docs # the shipped seeds: README, benchmark.md
+    python baselines/compare.py                       # the shipped seeds, both suites
     python baselines/compare.py MODEL [MODEL...] ['runs/ppo-*/final_model.zip'] \
         [--suite paper --suite hard] [--task figure-eight] [--random] [--out runs/compare]
 
 Each argument is a policy as ``tetherfly evaluate --policy`` takes it (a quoted glob is the
-training runs of one algorithm). Without policies, the shipped PPO's training seeds
-(``baselines/models/runs/ppo-*/final_model.zip``) are one policy, its statistics over training
-seeds x episodes. Runs ``tetherfly.benchmark.compare`` per suite and writes
+training runs of one algorithm). Without policies, each shipped algorithm's training seeds
+(``baselines/models/runs/<algo>-*/final_model.zip``, PPO and SAC) are one policy, its
+statistics over training seeds x episodes. Runs ``tetherfly.benchmark.compare`` per suite and writes
 ``OUT/comparison.md`` (the README table, then each suite's full tables),
 ``OUT/<suite>.json``/``.csv`` and the figures ``OUT/<suite>_xy_z.png`` and
 ``OUT/<suite>_profiles.png``.
@@ -27,8 +27,9 @@ from typing import Any
 from tetherfly import benchmark as bm
 
 MODELS = Path(__file__).resolve().parent / "models"
-#: The shipped training seeds of PPO (baselines/models/README.md): one policy of the table.
-SHIPPED_RUNS = str(MODELS / "runs" / "ppo-*" / "final_model.zip")
+#: The algorithms whose shipped training seeds (baselines/models/README.md) are the table's
+#: learned rows, one policy per algorithm: ``runs/<algo>-<seed>/final_model.zip``.
+SHIPPED_ALGOS = ("ppo", "sac")
 ROOT = Path(__file__).resolve().parents[1]
 #: The files whose table between these markers is the shipped comparison (the slow test
 #: ``tests/test_benchmark.py::test_the_readme_table_...`` checks both).
@@ -48,12 +49,16 @@ def write_table(path: Path, table: str) -> None:
     path.write_text(head + TABLE_BEGIN + table + TABLE_END + tail)
 
 
-def shipped_policy() -> tuple[str, list[str]]:
-    """``(label, runs)`` of the shipped PPO seeds, for :func:`run`."""
-    runs = sorted(glob.glob(SHIPPED_RUNS))
-    if not runs:
-        raise SystemExit(f"compare.py: no shipped model matches {SHIPPED_RUNS}")
-    return f"ppo ({len(runs)} seeds)", runs
+def shipped_policies() -> list[tuple[str, list[str]]]:
+    """``(label, runs)`` of each algorithm's shipped seeds, for :func:`run`."""
+    policies = []
+    for algo in SHIPPED_ALGOS:
+        pattern = str(MODELS / "runs" / f"{algo}-*" / "final_model.zip")
+        runs = sorted(glob.glob(pattern))
+        if not runs:
+            raise SystemExit(f"compare.py: no shipped model matches {pattern}")
+        policies.append((f"{algo} ({len(runs)} seeds)", runs))
+    return policies
 
 
 def run(
@@ -66,7 +71,7 @@ def run(
 ) -> dict[str, dict]:
     """The comparison of each suite (``tetherfly.benchmark.compare``), keyed by suite; with
     ``figures_dir``, its JSON, CSV and figures are written there. ``policies``: specs as the
-    command line takes them, or ``(label, policy)`` pairs (e.g. :func:`shipped_policy`)."""
+    command line takes them, or ``(label, policy)`` pairs (e.g. :func:`shipped_policies`)."""
     # One policy_entries call for every spec, so that it can tell apart two of one file name;
     # "reference" always runs (policy_entries leaves it out).
     policies = [p for p in policies if p != "reference"]
@@ -92,7 +97,7 @@ def run(
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument(
-        "policies", nargs="*", default=None, help="policies (default: the shipped PPO seeds)"
+        "policies", nargs="*", default=None, help="policies (default: the shipped PPO and SAC seeds)"
     )
     p.add_argument("--algo", choices=("ppo", "sac", "td3", "a2c", "rllib"), default=None)
     p.add_argument("--suite", action="append", default=None, help="repeatable (default: both)")
@@ -106,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
         help="write the table into README.md and docs/benchmark.md (the shipped comparison)",
     )
     args = p.parse_args(argv)
-    policies: list[str | tuple[str, Any]] = list(args.policies) or [shipped_policy()]
+    policies: list[str | tuple[str, Any]] = list(args.policies) or [*shipped_policies()]
     if args.random:
         policies.append("random")
     args.out.mkdir(parents=True, exist_ok=True)

@@ -167,6 +167,12 @@ def train(args: argparse.Namespace) -> Path:
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     cmd = zoo_command(args)
+    # Recorded before the run: the checkout may move while a long training runs.
+    versions = provenance_record()
+    # The trainer's own checkout, where the installed package cannot tell (a wheel install).
+    versions["trainer_commit"] = source_commit(Path(__file__).resolve().parent)
+    versions["model_version"] = model_version()
+    versions["protocol"] = protocol_version()
     start = time.perf_counter()
     try:
         subprocess.run(cmd, check=True)
@@ -181,11 +187,6 @@ def train(args: argparse.Namespace) -> Path:
     if stats.exists():
         shutil.copyfile(stats, out / "final_model_vecnormalize.pkl")
     timesteps = int(args.timesteps if args.timesteps is not None else hp["n_timesteps"])
-    versions = provenance_record()
-    # The trainer's own checkout, where the installed package cannot tell (a wheel install).
-    versions["trainer_commit"] = source_commit(Path(__file__).resolve().parent)
-    versions["model_version"] = model_version()
-    versions["protocol"] = protocol_version()
     with open(out / "train.json", "w") as f:
         json.dump(
             {

@@ -183,14 +183,14 @@ def test_episode_logs_and_the_comparison_plot_take_the_targets_from_the_configur
 @pytest.mark.slow
 def test_the_readme_table_is_reproduced_from_the_shipped_files():
     """README.md's and docs/benchmark.md's tables are what `python baselines/compare.py
-    --random --write-docs` writes from the shipped PPO seeds: rerun it when the protocol
-    version moves."""
+    --random --write-docs` writes from the shipped PPO and SAC seeds: rerun it when the
+    protocol version moves."""
     pytest.importorskip("stable_baselines3")
     spec = importlib.util.spec_from_file_location("compare", ROOT / "baselines" / "compare.py")
     assert spec is not None and spec.loader is not None
     compare = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(compare)
-    comparisons = compare.run([compare.shipped_policy(), "random"], list(bm.README_SUITES))
+    comparisons = compare.run([*compare.shipped_policies(), "random"], list(bm.README_SUITES))
     table = bm.readme_table(comparisons)
     for path in compare.TABLE_FILES:
         assert compare.documented_table(path) == table, (
