@@ -97,7 +97,7 @@ def run(
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument(
-        "policies", nargs="*", default=None, help="policies (default: the shipped PPO and SAC seeds)"
+        "policies", nargs="*", default=None, help="policies (default: the shipped seeds)"
     )
     p.add_argument("--algo", choices=("ppo", "sac", "td3", "a2c", "rllib"), default=None)
     p.add_argument("--suite", action="append", default=None, help="repeatable (default: both)")
