@@ -18,7 +18,7 @@ def test_ids_are_registered_with_entry_points_that_bring_their_time_limit(env_id
     """No fixed max_episode_steps in the registry (gym.make would apply it whatever the
     options); the entry point's TimeLimit is the core's default episode length."""
     spec = gym.spec(env_id)
-    assert spec.entry_point.startswith("tetherfly.envs:make_")
+    assert spec.entry_point.startswith("tetherfly.task_envs:make_")
     assert spec.max_episode_steps is None
     config = json.loads(_core.task_config(env_id, "{}"))
     steps = round(config["episode_duration_s"] / config["decision_period_s"])

@@ -14,14 +14,14 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use tetherfly_core::batch::{
     AutoresetMode, BATCH_OUTPUTS, BatchEnv as CoreBatchEnv, BatchError, BatchOptions, BatchOut,
-    EpisodeSummary, MAX_NUM_ENVS, NUM_REWARD_TERMS, Width,
+    MAX_NUM_ENVS, NUM_REWARD_TERMS, Width,
 };
 use tetherfly_core::task::{TaskEnvSnapshot, TaskParams};
 use tetherfly_core::telemetry::{SIGNALS, signal};
 
 use crate::convert::{
-    Actions, array, extract_actions, int_arg, landing_info, parse_json, seed_arg, to_json, to_py,
-    vector_arg,
+    Actions, array, episode_dict, extract_actions, int_arg, landing_info, parse_json, seed_arg,
+    to_json, vector_arg,
 };
 use crate::errors::{ParameterError, SimulationError, batch_err, guard, lock, param_err};
 use crate::policy::predict_with;
@@ -189,30 +189,6 @@ impl BatchEnv {
             a.record_episodes,
         )
     }
-}
-
-/// An ended episode's summary as a dict (`BatchEnv.take_episodes`).
-fn episode_dict<'py>(py: Python<'py>, e: &EpisodeSummary) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("env_index", e.env_index)?;
-    d.set_item("reset_seed", e.reset_seed)?;
-    d.set_item("episode_seed", e.episode_seed)?;
-    d.set_item("steps", e.steps)?;
-    d.set_item("return", e.episode_return)?;
-    d.set_item("terminated", e.terminated)?;
-    d.set_item("truncated", e.truncated)?;
-    d.set_item("termination", e.termination.map(|c| c.name()))?;
-    d.set_item("success", e.success())?;
-    d.set_item("start_s", e.start_s)?;
-    d.set_item("end_s", e.end_s)?;
-    d.set_item("metrics", to_py(py, &e.metrics)?)?;
-    let landing = e
-        .landing
-        .as_ref()
-        .map(|m| landing_info(py, m))
-        .transpose()?;
-    d.set_item("landing", landing)?;
-    Ok(d)
 }
 
 #[pymethods]

@@ -1,6 +1,6 @@
 //! Conversions between Python objects and the core's types: JSON configurations, numpy arrays
-//! (with their shape checks), actions in the caller's dtype, and the telemetry schema's records
-//! and columns.
+//! (with their shape checks), actions in the caller's dtype, the telemetry schema's records
+//! and columns, and the ended episodes' summaries and landing figures as dicts.
 
 use numpy::{Element, PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
@@ -269,5 +269,32 @@ pub(crate) fn landing_info<'py>(
     for (name, v) in names.iter().zip(m.values()) {
         d.set_item(*name, v.unwrap_or(f64::NAN))?;
     }
+    Ok(d)
+}
+
+/// An ended episode's summary as a dict (`BatchEnv.take_episodes`).
+pub(crate) fn episode_dict<'py>(
+    py: Python<'py>,
+    e: &tetherfly_core::batch::EpisodeSummary,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("env_index", e.env_index)?;
+    d.set_item("reset_seed", e.reset_seed)?;
+    d.set_item("episode_seed", e.episode_seed)?;
+    d.set_item("steps", e.steps)?;
+    d.set_item("return", e.episode_return)?;
+    d.set_item("terminated", e.terminated)?;
+    d.set_item("truncated", e.truncated)?;
+    d.set_item("termination", e.termination.map(|c| c.name()))?;
+    d.set_item("success", e.success())?;
+    d.set_item("start_s", e.start_s)?;
+    d.set_item("end_s", e.end_s)?;
+    d.set_item("metrics", to_py(py, &e.metrics)?)?;
+    let landing = e
+        .landing
+        .as_ref()
+        .map(|m| landing_info(py, m))
+        .transpose()?;
+    d.set_item("landing", landing)?;
     Ok(d)
 }

@@ -28,13 +28,17 @@ from importlib.metadata import PackageNotFoundError, version
 
 import gymnasium
 
-from tetherfly._core import ParameterError, SimulationError, TetherflyError
-from tetherfly.envs import (
+from tetherfly._config import (
     COORDINATED_FIGURE_EIGHT_ID,
     FIGURE_EIGHT_ID,
     LANDING_ID,
     TAKEOFF_FIGURE_EIGHT_ID,
     TAKEOFF_FLY_LAND_ID,
+)
+from tetherfly._core import ParameterError, SimulationError, TetherflyError
+from tetherfly.policy import ReferencePolicy
+from tetherfly.simulate import Trajectory, metrics, simulate
+from tetherfly.task_envs import (
     CoordinatedFigureEightEnv,
     EnvFactory,
     FigureEightEnv,
@@ -42,8 +46,6 @@ from tetherfly.envs import (
     TakeoffFigureEightEnv,
     TakeoffFlyLandEnv,
 )
-from tetherfly.policy import ReferencePolicy
-from tetherfly.simulate import Trajectory, metrics, simulate
 
 try:
     __version__ = version("tetherfly")
@@ -76,21 +78,25 @@ __all__ = [
 # decision_period_s): no max_episode_steps here, which gym.make would apply on top whatever the
 # options, and make_vec would pass to the vector env.
 for _env_id, _entry_point, _vector_entry_point in (
-    (FIGURE_EIGHT_ID, "tetherfly.envs:make_figure_eight", "tetherfly.vector:FigureEightVectorEnv"),
+    (
+        FIGURE_EIGHT_ID,
+        "tetherfly.task_envs:make_figure_eight",
+        "tetherfly.vector:FigureEightVectorEnv",
+    ),
     (
         TAKEOFF_FIGURE_EIGHT_ID,
-        "tetherfly.envs:make_takeoff_figure_eight",
+        "tetherfly.task_envs:make_takeoff_figure_eight",
         "tetherfly.vector:TakeoffFigureEightVectorEnv",
     ),
     (
         COORDINATED_FIGURE_EIGHT_ID,
-        "tetherfly.envs:make_coordinated_figure_eight",
+        "tetherfly.task_envs:make_coordinated_figure_eight",
         "tetherfly.vector:CoordinatedFigureEightVectorEnv",
     ),
-    (LANDING_ID, "tetherfly.envs:make_landing", "tetherfly.vector:LandingVectorEnv"),
+    (LANDING_ID, "tetherfly.task_envs:make_landing", "tetherfly.vector:LandingVectorEnv"),
     (
         TAKEOFF_FLY_LAND_ID,
-        "tetherfly.envs:make_takeoff_fly_land",
+        "tetherfly.task_envs:make_takeoff_fly_land",
         "tetherfly.vector:TakeoffFlyLandVectorEnv",
     ),
 ):
