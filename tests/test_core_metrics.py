@@ -26,6 +26,7 @@ SUMMARY_KEYS = {
     "start_s",
     "end_s",
     "metrics",
+    "landing",
 }
 
 
@@ -59,6 +60,8 @@ def test_every_ended_episode_is_summarised_with_its_seed_length_and_metrics(refe
         assert e["reset_seed"] == seed and isinstance(e["episode_seed"], int)
         assert e["steps"] == max_steps and e["truncated"] and not e["terminated"]
         assert e["success"] and e["termination"] is None
+        # Only the landing tasks' episodes carry a landing's figures.
+        assert e["landing"] is None
         assert math.isclose(e["end_s"] - e["start_s"], 70.0, abs_tol=1e-6)
         m = e["metrics"]
         assert sorted(m) == _core.FLIGHT_METRIC_NAMES
