@@ -410,11 +410,20 @@ impl TaskEnv {
                 params.landing.order_after_s,
             );
         let max_progress = MAX_PROGRESS_SPEED_M_S * CONTROL_PERIOD_S;
-        let landing = ep.landing.as_deref_mut().filter(|_| ep.phase.is_landing());
-        if let Some(l) = landing {
-            let at = l.frame.signals(sim, &truth);
-            l.accumulate(&at, max_progress, acc);
-            if at_touchdown(sim) {
+        // From the order on, the aircraft in the cradle's frame: once per tick, for the reward
+        // and the verdict below.
+        let cradle = ep
+            .landing
+            .as_deref_mut()
+            .filter(|_| ep.phase.is_landing())
+            .map(|l| {
+                let at = l.frame.signals(sim, &truth);
+                l.accumulate(&at, max_progress, acc);
+                at
+            });
+        let on_deck = cradle.is_some() && at_touchdown(sim);
+        if cradle.is_some() {
+            if on_deck {
                 ep.phase = Phase::LandingRollout;
             }
         } else {
@@ -460,10 +469,7 @@ impl TaskEnv {
 
         // Termination, in order of precedence; from the order on the landing's verdict first
         // (a crash is its `ground_contact` miss).
-        let landing = ep.landing.as_deref_mut().filter(|_| ep.phase.is_landing());
-        let on_deck = landing.is_some() && at_touchdown(sim);
-        if let Some(l) = landing {
-            let at = l.frame.signals(sim, &truth);
+        if let (Some(at), Some(l)) = (cradle, ep.landing.as_deref_mut()) {
             match l.judge(sim, &at) {
                 Some(LandingOutcome::Landed) => {
                     acc.landed = true;
