@@ -9,8 +9,8 @@ The training is rl-zoo's (``pip install ".[zoo]"``): this script runs
     python -m rl_zoo3.train --algo ALGO --env ENV --gym-packages tetherfly \
         --conf-file baselines/hyperparams/ALGO.yml -f OUT/zoo -tb OUT/tb ...
 
-with the hyperparameters of ``baselines/hyperparams/<algo>.yml`` (rl-zoo's format; the native
-batch through ``tetherfly.zoo.native_vec_env``), the zoo's evaluation (``EvalCallback``, every
+with the hyperparameters of ``baselines/hyperparams/<algo>.yml`` or of ``--hyperparams FILE``
+(rl-zoo's format; the native batch through ``tetherfly.zoo.native_vec_env``), the zoo's evaluation (``EvalCallback``, every
 ``--eval-freq`` steps), checkpoints (``--save-freq``), ``VecNormalize`` and SB3's progress bar.
 What the zoo does not do, this script adds, and nothing else:
 
@@ -49,9 +49,14 @@ ALGOS = ("ppo", "sac")
 ZOO_SEED_LIMIT = 2**32
 
 
-def load_hyperparams(algo: str, env_id: str) -> dict[str, Any]:
-    """The YAML entry of ``env_id`` in ``hyperparams/<algo>.yml``."""
-    path = HYPERPARAMS / f"{algo}.yml"
+def hyperparams_file(algo: str, path: Path | None = None) -> Path:
+    """``path``, or the shipped ``hyperparams/<algo>.yml``."""
+    return HYPERPARAMS / f"{algo}.yml" if path is None else path
+
+
+def load_hyperparams(algo: str, env_id: str, path: Path | None = None) -> dict[str, Any]:
+    """The YAML entry of ``env_id`` in ``path`` (default: ``hyperparams/<algo>.yml``)."""
+    path = hyperparams_file(algo, path)
     with open(path) as f:
         table = yaml.safe_load(f)
     if env_id not in table:
@@ -65,6 +70,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--env", required=True, help="env id, e.g. tetherfly/FigureEight-v1")
     p.add_argument("--timesteps", type=int, default=None, help="default: the YAML's n_timesteps")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--hyperparams",
+        type=Path,
+        default=None,
+        help="the zoo's hyperparameter file (default: baselines/hyperparams/<algo>.yml)",
+    )
     p.add_argument("--out", type=Path, required=True, help="output directory")
     p.add_argument(
         "--num-threads", type=int, default=None, help="threads of the native batch (default: all)"
@@ -101,7 +112,7 @@ def zoo_command(args: argparse.Namespace) -> list[str]:
         "--gym-packages",
         "tetherfly",
         "--conf-file",
-        str(HYPERPARAMS / f"{args.algo}.yml"),
+        str(hyperparams_file(args.algo, args.hyperparams)),
         "--seed",
         str(args.seed),
         "-f",
@@ -155,7 +166,7 @@ def train(args: argparse.Namespace) -> Path:
     from tetherfly.benchmark.provenance import provenance_record, source_commit
     from tetherfly.benchmark.seeds import check_training_seeds
 
-    hp = load_hyperparams(args.algo, args.env)
+    hp = load_hyperparams(args.algo, args.env, args.hyperparams)
     # The zoo seeds the training envs (and its evaluation env) seed + i: they stay below the
     # benchmark's held-out evaluation seeds; later resets draw below them by construction.
     check_training_seeds(args.seed, int(hp.get("n_envs", 1)), "--seed")

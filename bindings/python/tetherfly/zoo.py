@@ -17,23 +17,30 @@ with the same id, task options, number of environments, seeds and monitor file, 
 the zoo (``VecNormalize``, callbacks, saving) runs on the native batch unchanged. Thread count
 of the batch: ``vec_env_wrapper: [{tetherfly.zoo.native_vec_env: {num_threads: 2}}]``.
 
+Domain randomisation in a zoo training: the hyperparameter entry's ``callback:
+[{tetherfly.zoo.DomainRandomization: {share: 0.6, ...}}]`` (:class:`DomainRandomization`).
+
 This module imports ``stable_baselines3``; ``import tetherfly`` does not.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from typing import Any
 
 import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecMonitor
 
 from tetherfly._core import ParameterError
 from tetherfly.envs import TetherflyEnv
+from tetherfly.randomization import EpisodeDistribution
 from tetherfly.sb3 import TetherflySB3VecEnv
 
-__all__ = ["native_vec_env"]
+__all__ = ["DomainRandomization", "native_vec_env"]
 
 #: Wrappers that ``gym.make`` and the zoo's ``make_vec_env`` put on each environment, which the
 #: native batch does itself (time limit, order checks) or :func:`native_vec_env` carries over
@@ -151,3 +158,52 @@ def _holds_no_episode(path: str) -> bool:
     """Whether a monitor file has its two header lines only."""
     with open(path) as f:
         return sum(1 for _ in f) <= 2
+
+
+class DomainRandomization(BaseCallback):
+    """An SB3 callback that gives each sub-env of the native batch a new episode's options,
+    drawn from an :class:`tetherfly.randomization.EpisodeDistribution` (its fields are this
+    callback's keywords), whenever one of its episodes ends.
+
+    The batch has already autoreset a sub-env when the step that ended its episode returns, so
+    a draw applies from the episode after that one (``set_options`` holds for the next resets):
+    each episode still flies one independent draw. The first episodes fly the constructor's
+    options. The draws come from a generator seeded by ``seed`` (default: the model's seed), so
+    a training run is reproducible from its seed. The training env must be tetherfly's native
+    SB3 VecEnv (the zoo's ``native_vec_env``), possibly under ``VecNormalize``/``VecMonitor``.
+    """
+
+    def __init__(self, seed: int | None = None, verbose: int = 0, **ranges: Any) -> None:
+        super().__init__(verbose)
+        try:
+            self.distribution = EpisodeDistribution(**ranges)
+        except TypeError as e:
+            fields = ", ".join(f.name for f in dataclasses.fields(EpisodeDistribution))
+            raise ParameterError(f"DomainRandomization: {e}; the ranges are: {fields}") from None
+        self.seed = seed
+
+    def _on_training_start(self) -> None:
+        venv = self.training_env.unwrapped
+        if not isinstance(venv, TetherflySB3VecEnv):
+            raise ParameterError(
+                "DomainRandomization: the training env must be tetherfly's native SB3 VecEnv "
+                f"(tetherfly.zoo.native_vec_env), got {type(venv).__name__}"
+            )
+        self._venv = venv
+        seed = self.seed if self.seed is not None else self.model.seed
+        # A stream of its own, apart from the episodes' seeds (seed + i) and SB3's.
+        self._rng = np.random.default_rng([0 if seed is None else int(seed), _STREAM])
+        self._options = [self.distribution.draw(self._rng) for _ in range(venv.num_envs)]
+        venv.set_options(self._options)
+
+    def _on_step(self) -> bool:
+        done = np.flatnonzero(self.locals["dones"])
+        if done.size:
+            for i in done:
+                self._options[i] = self.distribution.draw(self._rng)
+            self._venv.set_options(self._options)
+        return True
+
+
+#: The draws' stream id, next to the seed (numpy's SeedSequence entropy).
+_STREAM = 0xD0_4A1
