@@ -90,6 +90,45 @@ def test_the_zoo_builds_each_entry_on_the_native_batch(
     model.get_env().close()
 
 
+def test_the_randomized_entry_is_ppo_yml_with_the_domain_randomization_callback(
+    tmp_path: Path, experiment_manager
+) -> None:
+    """baselines/hyperparams/ppo_randomized.yml: the zoo builds it on the native batch with
+    tetherfly.zoo.DomainRandomization as its callback, and every other key is ppo.yml's."""
+    import yaml
+
+    from tetherfly.zoo import DomainRandomization
+
+    def entry(name: str) -> dict[str, Any]:
+        with open(HYPERPARAMS / name) as f:
+            return dict(yaml.safe_load(f)[tetherfly.FIGURE_EIGHT_ID])
+
+    randomized, shipped = entry("ppo_randomized.yml"), entry("ppo.yml")
+    callback = randomized.pop("callback")
+    assert callback == [{"tetherfly.zoo.DomainRandomization": {"share": 0.6}}]
+    randomized.pop("n_timesteps"), shipped.pop("n_timesteps")
+    assert randomized == shipped
+    manager = experiment_manager(
+        argparse.Namespace(env_kwargs=None),
+        "ppo",
+        tetherfly.FIGURE_EIGHT_ID,
+        str(tmp_path),
+        config=str(HYPERPARAMS / "ppo_randomized.yml"),
+        n_timesteps=1000,
+        seed=0,
+        verbose=0,
+        device="cpu",
+    )
+    result = manager.setup_experiment()
+    assert result is not None
+    model, _ = result
+    assert isinstance(model.get_env().unwrapped, TetherflySB3VecEnv)
+    # Besides the zoo's own (evaluation, checkpoints).
+    ours = [c for c in manager.callbacks if isinstance(c, DomainRandomization)]
+    assert len(ours) == 1 and ours[0].distribution.share == 0.6
+    model.get_env().close()
+
+
 def _zoo(module: str, *args: str, cwd: Path) -> str:
     """``python -m MODULE --algo ppo --env FigureEight --gym-packages tetherfly ARGS``."""
     common = ["--algo", "ppo", "--env", tetherfly.FIGURE_EIGHT_ID, "--gym-packages", "tetherfly"]
