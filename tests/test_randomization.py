@@ -17,24 +17,18 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 import tetherfly
 from tetherfly import ParameterError
 from tetherfly.benchmark import suites
-from tetherfly.randomization import AIRCRAFT_RANGES, EpisodeDistribution
+from tetherfly.randomization import AIRCRAFT_RANGES, RANGE_BOUNDS, EpisodeDistribution
 from tetherfly.sb3 import TetherflySB3VecEnv
 from tetherfly.zoo import DomainRandomization
 
-RANGES = (
-    "wind_speed_m_s",
-    "wind_direction_deg",
-    "turbulence_factor",
-    "gust_amplitude_factor",
-    "gust_rate_factor",
-    "mass_kg",
-    "cm0",
-    "cl_da",
-)
+RANGES = tuple(RANGE_BOUNDS)
 
 
 def test_the_defaults_span_the_paper_to_the_hard_suite() -> None:
     d = EpisodeDistribution()
+    # Every range field is bounded, and every bound is a physical one.
+    assert set(RANGES) == {f for f in d.__dataclass_fields__ if not f.endswith("share")}
+    assert RANGE_BOUNDS["wind_speed_m_s"][0] == 0.0 and RANGE_BOUNDS["mass_kg"][0] == 0.0
     strongest = max(suites.preset_wind(p)["mean_speed_m_s"] for p in suites.HARD_PRESETS.values())
     assert d.wind_speed_m_s == (0.0, strongest) and strongest > 6.0
     f = suites.HARD_WIND_FACTORS
@@ -101,19 +95,6 @@ def test_a_bad_range_names_its_field(name: str) -> None:
             EpisodeDistribution(**{name: bad})
 
 
-#: The bounds each range must lie within (docs of EpisodeDistribution: physical signs).
-BOUNDS = {
-    "wind_speed_m_s": (0.0, math.inf),
-    "wind_direction_deg": (-180.0, 180.0),
-    "turbulence_factor": (0.0, math.inf),
-    "gust_amplitude_factor": (0.0, math.inf),
-    "gust_rate_factor": (0.0, math.inf),
-    "mass_kg": (0.0, math.inf),
-    "cm0": (-math.inf, math.inf),
-    "cl_da": (-math.inf, math.inf),
-}
-
-
 @settings(max_examples=40, derandomize=True, deadline=None)
 @given(
     name=st.sampled_from(RANGES),
@@ -124,7 +105,7 @@ BOUNDS = {
 def test_any_range_or_share_is_accepted_and_drawn_from_or_refused_by_name(
     name: str, lo: float, hi: float, share: float
 ) -> None:
-    lo_ok, hi_ok = BOUNDS[name]
+    lo_ok, hi_ok = RANGE_BOUNDS[name]
     if math.isfinite(lo) and math.isfinite(hi) and lo_ok <= lo <= hi <= hi_ok:
         drawn = EpisodeDistribution(**{name: (lo, hi)}, share=1.0).draw(np.random.default_rng(0))
         assert drawn is not None

@@ -52,6 +52,21 @@ def experiment_manager() -> Iterator[Any]:
             module.TimeLimit = cls
 
 
+def _manager(experiment_manager, algo: str, env_id: str, config: Path, tmp_path: Path) -> Any:
+    """The zoo's ExperimentManager of ``config``'s entry for ``env_id``, 1000 steps."""
+    return experiment_manager(
+        argparse.Namespace(env_kwargs=None),
+        algo,
+        env_id,
+        str(tmp_path),
+        config=str(config),
+        n_timesteps=1000,
+        seed=0,
+        verbose=0,
+        device="cpu",
+    )
+
+
 @pytest.mark.parametrize(
     ("algo", "env_id"),
     [
@@ -69,17 +84,7 @@ def test_the_zoo_builds_each_entry_on_the_native_batch(
 ) -> None:
     """The zoo reads every entry (its own keys only: no unknown algorithm argument) and
     builds the model on the native SB3 VecEnv with the entry's number of environments."""
-    manager = experiment_manager(
-        argparse.Namespace(env_kwargs=None),
-        algo,
-        env_id,
-        str(tmp_path),
-        config=str(HYPERPARAMS / f"{algo}.yml"),
-        n_timesteps=1000,
-        seed=0,
-        verbose=0,
-        device="cpu",
-    )
+    manager = _manager(experiment_manager, algo, env_id, HYPERPARAMS / f"{algo}.yml", tmp_path)
     result = manager.setup_experiment()
     assert result is not None
     model, saved = result
@@ -108,16 +113,12 @@ def test_the_randomized_entry_is_ppo_yml_with_the_domain_randomization_callback(
     assert callback == [{"tetherfly.zoo.DomainRandomization": {"share": 0.6}}]
     randomized.pop("n_timesteps"), shipped.pop("n_timesteps")
     assert randomized == shipped
-    manager = experiment_manager(
-        argparse.Namespace(env_kwargs=None),
+    manager = _manager(
+        experiment_manager,
         "ppo",
         tetherfly.FIGURE_EIGHT_ID,
-        str(tmp_path),
-        config=str(HYPERPARAMS / "ppo_randomized.yml"),
-        n_timesteps=1000,
-        seed=0,
-        verbose=0,
-        device="cpu",
+        HYPERPARAMS / "ppo_randomized.yml",
+        tmp_path,
     )
     result = manager.setup_experiment()
     assert result is not None

@@ -27,7 +27,7 @@ from tetherfly import _core
 from tetherfly._core import ParameterError
 from tetherfly.benchmark import suites
 
-__all__ = ["AIRCRAFT_RANGES", "EpisodeDistribution"]
+__all__ = ["AIRCRAFT_RANGES", "RANGE_BOUNDS", "EpisodeDistribution"]
 
 #: The aircraft's documented uncertainty (docs/model.md): the mass within +-10 % of Table I's
 #: 1.2 kg, Cm0 over its calibration range, Cl_da over model-parameters.md 2.2's range. The
@@ -39,6 +39,18 @@ AIRCRAFT_RANGES = {
 }
 
 
+#: What each range of :class:`EpisodeDistribution` must lie within: the physical signs (a
+#: speed, factors and a mass not negative) and a direction within a half turn of the front's.
+RANGE_BOUNDS = {
+    "wind_speed_m_s": (0.0, math.inf),
+    "wind_direction_deg": (-180.0, 180.0),
+    "turbulence_factor": (0.0, math.inf),
+    "gust_amplitude_factor": (0.0, math.inf),
+    "gust_rate_factor": (0.0, math.inf),
+    "mass_kg": (0.0, math.inf),
+    "cm0": (-math.inf, math.inf),
+    "cl_da": (-math.inf, math.inf),
+}
 _HARD = suites.HARD_WIND_FACTORS
 
 
@@ -76,17 +88,7 @@ class EpisodeDistribution:
     prototype_sensors_share: float = 0.5
 
     def __post_init__(self) -> None:
-        bounds = {
-            "wind_speed_m_s": (0.0, math.inf),
-            "wind_direction_deg": (-180.0, 180.0),
-            "turbulence_factor": (0.0, math.inf),
-            "gust_amplitude_factor": (0.0, math.inf),
-            "gust_rate_factor": (0.0, math.inf),
-            "mass_kg": (0.0, math.inf),
-            "cm0": (-math.inf, math.inf),
-            "cl_da": (-math.inf, math.inf),
-        }
-        for name, (lo_ok, hi_ok) in bounds.items():
+        for name, (lo_ok, hi_ok) in RANGE_BOUNDS.items():
             value = getattr(self, name)
             try:
                 lo, hi = (float(v) for v in value)
