@@ -10,7 +10,8 @@
 //! On a shared machine the wall time includes the time the thread waited for a core; a `#`
 //! line gives the real-time factor per second on the CPU as well (Linux).
 //!
-//! `cargo run --release -p tetherfly-core --example throughput`
+//! `cargo run --release -p tetherfly-core --example throughput [rung ...]` (no rung: all of
+//! them; `throughput 6dof` times the default model alone, for a profiler).
 
 use tetherfly_core::bench::plant_cost;
 use tetherfly_core::mission::MissionParams;
@@ -71,22 +72,29 @@ fn with_plant(plant: PlantKind) -> SimParams {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let only: Vec<String> = std::env::args().skip(1).collect();
+    let wanted = |name: &str| only.is_empty() || only.iter().any(|o| o == name);
     println!(
         "# median of {REPETITIONS} flights of {SIM_SECONDS} s in the figure-of-eight (after \
          {SKIP_S} s of mission), front wind, dt = 1 ms, one thread, plant only"
     );
-    report("6dof", with_plant(PlantKind::SixDof))?;
-    report("simplified", with_plant(PlantKind::Simplified))?;
+    let mut rungs = vec![
+        ("6dof".to_owned(), with_plant(PlantKind::SixDof)),
+        ("simplified".to_owned(), with_plant(PlantKind::Simplified)),
+    ];
     for model in [TetherModel::Elastic, TetherModel::Catenary] {
         let mut params = with_plant(PlantKind::SixDof);
         params.tether.model = model;
-        report(model.name(), params)?;
+        rungs.push((model.name().to_owned(), params));
     }
     for segments in LUMPED_SEGMENTS {
         let mut params = with_plant(PlantKind::SixDof);
         params.tether.model = TetherModel::Lumped;
         params.tether.lumped_segments = segments;
-        report(&format!("lumped{segments}"), params)?;
+        rungs.push((format!("lumped{segments}"), params));
+    }
+    for (name, params) in rungs.into_iter().filter(|(name, _)| wanted(name)) {
+        report(&name, params)?;
     }
     Ok(())
 }
