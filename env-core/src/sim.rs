@@ -67,16 +67,34 @@ pub struct Events {
     pub tether_limit_s: Option<f64>,
 }
 
-/// The time after `steps` steps of `dt_s` (s). When `dt_s` is the inverse of an integer rate
-/// (the default 1 ms is), `steps / rate`: the correctly rounded quotient, so that 3680 steps
-/// read 3.68 s exactly as printed (a running sum of 0.001 read 3.6799999999997057, and
-/// `steps * 0.001` misses the shortest decimal in about one case in eight).
-pub fn elapsed_s(steps: u64, dt_s: f64) -> f64 {
-    let rate_hz = (1.0 / dt_s).round();
-    if (rate_hz * dt_s - 1.0).abs() < 1e-12 {
-        steps as f64 / rate_hz
-    } else {
-        steps as f64 * dt_s
+/// The clock of a fixed step `dt_s`, its rate worked out once (the physics step reads it three
+/// times).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepClock {
+    dt_s: f64,
+    /// 1 / dt_s when that is an integer (to 1e-12 relative), else `None`.
+    rate_hz: Option<f64>,
+}
+
+impl StepClock {
+    pub fn new(dt_s: f64) -> Self {
+        let rate_hz = (1.0 / dt_s).round();
+        Self {
+            dt_s,
+            rate_hz: ((rate_hz * dt_s - 1.0).abs() < 1e-12).then_some(rate_hz),
+        }
+    }
+
+    /// The time after `steps` steps (s). When `dt_s` is the inverse of an integer rate (the
+    /// default 1 ms is), `steps / rate`: the correctly rounded quotient, so that 3680 steps read
+    /// 3.68 s exactly as printed (a running sum of 0.001 read 3.6799999999997057, and
+    /// `steps * 0.001` misses the shortest decimal in about one case in eight).
+    #[inline]
+    pub fn at(&self, steps: u64) -> f64 {
+        match self.rate_hz {
+            Some(rate_hz) => steps as f64 / rate_hz,
+            None => steps as f64 * self.dt_s,
+        }
     }
 }
 
@@ -84,8 +102,9 @@ pub fn elapsed_s(steps: u64, dt_s: f64) -> f64 {
 #[derive(Clone)]
 pub struct Simulation {
     p: SimParams,
-    /// Steps taken: the clock is [`elapsed_s`] of it, not a sum of `dt_s` (which drifts).
+    /// Steps taken: the clock is [`StepClock::at`] of it, not a sum of `dt_s` (which drifts).
     steps: u64,
+    clock: StepClock,
     rng: SimRng,
     plant: Plant,
     gs: GroundStation,
@@ -149,6 +168,7 @@ impl Simulation {
         Ok(Self {
             p: params.clone(),
             steps: 0,
+            clock: StepClock::new(params.dt_s),
             rng,
             plant,
             gs,
@@ -225,9 +245,9 @@ impl Simulation {
         &self.p
     }
 
-    /// Simulated time (s): `steps * dt_s`, from the integer step count ([`elapsed_s`]).
+    /// Simulated time (s): `steps * dt_s`, from the integer step count ([`StepClock::at`]).
     pub fn time_s(&self) -> f64 {
-        elapsed_s(self.steps, self.p.dt_s)
+        self.clock.at(self.steps)
     }
 
     pub fn contact(&self) -> Contact {
@@ -406,7 +426,7 @@ impl Simulation {
         }
         if self.contact == Contact::Flying {
             self.plant.integrate(&inputs, &wind, &loads, dt);
-            let now_s = elapsed_s(self.steps + 1, dt);
+            let now_s = self.clock.at(self.steps + 1);
             self.check_flight_events(now_s);
             self.check_latch(now_s, deck.normal_n > 0.0);
         }
@@ -416,7 +436,7 @@ impl Simulation {
         if self.events.tether_limit_s.is_none()
             && self.gs.tether_out_m() >= self.p.tether.max_length_m
         {
-            self.events.tether_limit_s = Some(elapsed_s(self.steps + 1, dt));
+            self.events.tether_limit_s = Some(self.clock.at(self.steps + 1));
         }
         let airspeed = self.plant.airspeed_m_s(&wind);
         let altitude = self.altitude_m();
