@@ -62,7 +62,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{ParamError, check_range};
 use crate::measurements::GroundMeasurements;
 use landing::LandingStation;
-use slide::Slide;
+use slide::{LaunchProfile, Slide};
 use tensioner::Tensioner;
 use winch::Winch;
 use winch_control::WinchController;
@@ -173,6 +173,29 @@ pub struct GroundStation {
     landing_along: Option<(f64, f64)>,
     last_slide_acceleration_m_s2: f64,
     rejected_inputs: u64,
+    substeps: Substeps,
+    launch: LaunchProfile,
+}
+
+/// How [`GroundStation::step`] divides a step: worked out once per step length (a simulation
+/// keeps one, and the physics step runs it every step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Substeps {
+    dt_s: f64,
+    count: u32,
+    length_s: f64,
+}
+
+impl Substeps {
+    fn of(dt_s: f64) -> Self {
+        // dt / MAX_SUBSTEP_S <= 1000 here; the small slack keeps a 1 ms step one substep.
+        let count = ((dt_s / MAX_SUBSTEP_S) - 1e-9).ceil().max(1.0) as u32;
+        Self {
+            dt_s,
+            count,
+            length_s: dt_s / f64::from(count),
+        }
+    }
 }
 
 impl GroundStation {
@@ -210,6 +233,8 @@ impl GroundStation {
             landing_along: None,
             last_slide_acceleration_m_s2: 0.0,
             rejected_inputs: 0,
+            substeps: Substeps::of(MAX_SUBSTEP_S),
+            launch: LaunchProfile::new(&params.slide),
         })
     }
 
@@ -248,9 +273,10 @@ impl GroundStation {
                 .force_along_rail_n
                 .clamp(-MAX_INPUT_FORCE_N, MAX_INPUT_FORCE_N),
         };
-        // dt / MAX_SUBSTEP_S <= 1000 here; the small slack keeps a 1 ms step one substep.
-        let n = ((dt_s / MAX_SUBSTEP_S) - 1e-9).ceil().max(1.0) as u32;
-        let h = dt_s / f64::from(n);
+        if self.substeps.dt_s != dt_s {
+            self.substeps = Substeps::of(dt_s);
+        }
+        let (n, h) = (self.substeps.count, self.substeps.length_s);
         let p = &self.params;
         let v0 = self.slide.speed_m_s;
         for i in 0..n {
@@ -284,11 +310,12 @@ impl GroundStation {
                 self.slide.drive(&p.slide, v_ref, 0.0, load, h);
                 landing.line_ref_m_s / p.winch.drum_radius_m
             } else {
-                let feed_forward = (p.slide.profile(tau).0 == LaunchPhase::Accelerating)
+                let profile = self.launch.at(tau);
+                let feed_forward = (profile.0 == LaunchPhase::Accelerating)
                     .then(|| self.slide.speed_m_s / p.winch.drum_radius_m);
                 self.controller
                     .maybe_sample(t, self.tensioner.position_m, feed_forward);
-                self.slide.step(&p.slide, tau, load, h);
+                self.slide.step(&p.slide, profile, load, h);
                 self.reel_command_rad_s
                     .unwrap_or(self.controller.reference_rad_s)
             };

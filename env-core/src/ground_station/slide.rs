@@ -243,7 +243,37 @@ impl SlideParams {
     /// The profile at `tau_s` after the launch: phase, reference speed (m/s) and reference
     /// acceleration (m/s^2). In the hold phases the speed reference comes from the hold law.
     pub fn profile(&self, tau_s: f64) -> (LaunchPhase, f64, f64) {
-        let (t_a, t_b) = (self.accel_duration_s(), self.braking_duration_s());
+        LaunchProfile::new(self).at(tau_s)
+    }
+}
+
+/// The launch profile of [`SlideParams::profile`] with its durations worked out once: the
+/// ground station reads it every substep, and in flight (the hold after the profile) the phase
+/// test was all it needed of them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LaunchProfile {
+    accel_s: f64,
+    braking_s: f64,
+    peak_accel_m_s2: f64,
+    braking_decel_m_s2: f64,
+    target_speed_m_s: f64,
+}
+
+impl LaunchProfile {
+    pub(crate) fn new(p: &SlideParams) -> Self {
+        Self {
+            accel_s: p.accel_duration_s(),
+            braking_s: p.braking_duration_s(),
+            peak_accel_m_s2: p.peak_accel_m_s2,
+            braking_decel_m_s2: p.braking_decel_m_s2,
+            target_speed_m_s: p.target_speed_m_s,
+        }
+    }
+
+    /// [`SlideParams::profile`] at `tau_s` after the launch.
+    #[inline]
+    pub(crate) fn at(&self, tau_s: f64) -> (LaunchPhase, f64, f64) {
+        let (t_a, t_b) = (self.accel_s, self.braking_s);
         if tau_s < 0.0 {
             (LaunchPhase::Waiting, 0.0, 0.0)
         } else if tau_s < t_a {
@@ -322,10 +352,16 @@ impl Slide {
         }
     }
 
-    /// One semi-implicit Euler step at `tau_s` after the launch: speed from the forces at the
-    /// current state, then the position with the new speed.
-    pub(crate) fn step(&mut self, p: &SlideParams, tau_s: f64, load: SlideLoad, dt_s: f64) {
-        let (phase, v_profile, a_ref) = p.profile(tau_s);
+    /// One semi-implicit Euler step on the launch `profile` of the instant ([`LaunchProfile::at`]):
+    /// speed from the forces at the current state, then the position with the new speed.
+    pub(crate) fn step(
+        &mut self,
+        p: &SlideParams,
+        profile: (LaunchPhase, f64, f64),
+        load: SlideLoad,
+        dt_s: f64,
+    ) {
+        let (phase, v_profile, a_ref) = profile;
         if phase == LaunchPhase::Holding && self.phase != LaunchPhase::Holding {
             self.hold_position_m = self.position_m;
         }
@@ -452,7 +488,7 @@ mod tests {
         // nearly off (it would otherwise oppose the force).
         let mut s = Slide::at_start();
         for _ in 0..1000 {
-            s.step(&p, -1.0, load, 1e-3);
+            s.step(&p, p.profile(-1.0), load, 1e-3);
         }
         assert_eq!(s.position_m, 0.0);
         assert_eq!(s.speed_m_s, 0.0);
@@ -463,7 +499,7 @@ mod tests {
             ..load
         };
         for _ in 0..1000 {
-            s.step(&p, -1.0, load, 1e-3);
+            s.step(&p, p.profile(-1.0), load, 1e-3);
         }
         let creep = (10.0 - 0.03 * 10.2 * G_M_S2) * 0.0075 / 9.8;
         assert!(

@@ -87,6 +87,10 @@ impl TensionerParams {
 pub(crate) struct Tensioner {
     pub(crate) position_m: f64,
     pub(crate) speed_m_s: f64,
+    /// The implicit damping's divisor 1 + dt c / m and the step length it is for (0 before the
+    /// first step): it depends on the parameters and dt only, and every step needs it.
+    damping_divisor: f64,
+    damping_divisor_dt_s: f64,
 }
 
 impl Tensioner {
@@ -94,6 +98,8 @@ impl Tensioner {
         Self {
             position_m,
             speed_m_s: 0.0,
+            damping_divisor: 1.0,
+            damping_divisor_dt_s: 0.0,
         }
     }
 
@@ -104,9 +110,12 @@ impl Tensioner {
     /// position moves with the new velocity (symplectic Euler).
     pub(crate) fn step(&mut self, p: &TensionerParams, tension_n: f64, dt_s: f64) {
         let m = p.carriage_mass_kg;
-        let c = p.damping_n_s_m();
+        if dt_s != self.damping_divisor_dt_s {
+            self.damping_divisor_dt_s = dt_s;
+            self.damping_divisor = 1.0 + dt_s * p.damping_n_s_m() / m;
+        }
         let force = 2.0 * tension_n - p.stiffness_n_m * self.position_m;
-        let mut v = (self.speed_m_s + dt_s * force / m) / (1.0 + dt_s * c / m);
+        let mut v = (self.speed_m_s + dt_s * force / m) / self.damping_divisor;
         let mut x = self.position_m + dt_s * v;
         if x >= p.travel_m {
             x = p.travel_m;
