@@ -438,9 +438,10 @@ impl Simulation {
         {
             self.events.tether_limit_s = Some(self.clock.at(self.steps + 1));
         }
-        let airspeed = self.plant.airspeed_m_s(&wind);
-        let altitude = self.altitude_m();
-        self.wind.advance(t, dt, altitude, airspeed, &mut self.rng);
+        let plant = &self.plant;
+        let altitude_and_airspeed = || (-plant.position_ned_m().z, plant.airspeed_m_s(&wind));
+        self.wind
+            .advance_at(t, dt, altitude_and_airspeed, &mut self.rng);
         self.last_tether = tether;
         self.last_wind_ned_m_s = wind;
         self.steps += 1;

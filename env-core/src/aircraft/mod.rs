@@ -54,7 +54,11 @@ pub struct SixDofAircraft {
     pub state: RigidBodyState,
     thrust_n: f64,
     loads: AeroLoads,
-    specific_force_body_m_s2: Vec3,
+    /// The specific force of the last step in NED (m/s^2) and the attitude it is read in: an
+    /// accelerometer's reading is their rotation into body axes, taken when it is asked for
+    /// (at the controller's rate, not every physics step).
+    specific_force_ned_m_s2: Vec3,
+    specific_force_attitude: Quat,
 }
 
 impl SixDofAircraft {
@@ -96,9 +100,8 @@ impl SixDofAircraft {
             state,
             thrust_n: 0.0,
             loads: AeroLoads::default(),
-            specific_force_body_m_s2: state
-                .q_ned_from_body
-                .inverse_transform_vector(&(-gravity_ned_m_s2())),
+            specific_force_ned_m_s2: -gravity_ned_m_s2(),
+            specific_force_attitude: state.q_ned_from_body,
         })
     }
 
@@ -169,9 +172,8 @@ impl SixDofAircraft {
         s.q_ned_from_body *= quat_from_rotation_vector(&(s.omega_body_rad_s * dt_s));
         // Renormalise to keep |q| = 1 to machine precision over millions of steps.
         s.q_ned_from_body.renormalize_fast();
-        self.specific_force_body_m_s2 = s
-            .q_ned_from_body
-            .inverse_transform_vector(&(force_ned_n / m));
+        self.specific_force_ned_m_s2 = force_ned_n / m;
+        self.specific_force_attitude = s.q_ned_from_body;
     }
 
     /// Holds the aircraft on the launcher: the cradle imposes position, velocity, attitude and
@@ -189,13 +191,14 @@ impl SixDofAircraft {
             q_ned_from_body,
             omega_body_rad_s: Vec3::zeros(),
         };
-        self.specific_force_body_m_s2 =
-            q_ned_from_body.inverse_transform_vector(&(accel_ned_m_s2 - gravity_ned_m_s2()));
+        self.specific_force_ned_m_s2 = accel_ned_m_s2 - gravity_ned_m_s2();
+        self.specific_force_attitude = q_ned_from_body;
     }
 
     /// Specific force in body axes of the last step (m/s^2), what an accelerometer reads.
     pub fn specific_force_body_m_s2(&self) -> Vec3 {
-        self.specific_force_body_m_s2
+        self.specific_force_attitude
+            .inverse_transform_vector(&self.specific_force_ned_m_s2)
     }
 
     /// Aerodynamic state of the last load evaluation.

@@ -118,8 +118,23 @@ impl Wind {
         airspeed_m_s: f64,
         rng: &mut SimRng,
     ) {
+        self.advance_at(t_s, dt_s, || (altitude_m, airspeed_m_s), rng);
+    }
+
+    /// [`Wind::advance`] with the aircraft's altitude and airspeed (m, m/s) from
+    /// `altitude_and_airspeed`, called only when a turbulence update is due (one physics step in
+    /// ten by default: the airspeed costs a rotation into body axes).
+    #[inline]
+    pub fn advance_at(
+        &mut self,
+        t_s: f64,
+        dt_s: f64,
+        altitude_and_airspeed: impl FnOnce() -> (f64, f64),
+        rng: &mut SimRng,
+    ) {
         self.since_update_s += dt_s;
         if self.since_update_s >= self.update_threshold_s {
+            let (altitude_m, airspeed_m_s) = altitude_and_airspeed();
             self.update_turbulence(altitude_m, airspeed_m_s, rng);
         }
         self.gusts.advance(t_s, dt_s, rng);
