@@ -10,8 +10,9 @@ The training is rl-zoo's (``pip install ".[zoo]"``): this script runs
         --conf-file baselines/hyperparams/ALGO.yml -f OUT/zoo -tb OUT/tb ...
 
 with the hyperparameters of ``baselines/hyperparams/<algo>.yml`` or of ``--hyperparams FILE``
-(rl-zoo's format; the native batch through ``tetherfly.zoo.native_vec_env``), the zoo's evaluation (``EvalCallback``, every
-``--eval-freq`` steps), checkpoints (``--save-freq``), ``VecNormalize`` and SB3's progress bar.
+(rl-zoo's format; the native batch through ``tetherfly.zoo.native_vec_env``), the zoo's
+evaluation (``EvalCallback``, every ``--eval-freq`` steps), checkpoints (``--save-freq``),
+``VecNormalize`` and SB3's progress bar.
 What the zoo does not do, this script adds, and nothing else:
 
 - one torch thread by default (``--torch-threads``): a small MLP gains nothing from more, and
