@@ -33,6 +33,33 @@ pub struct QuasiStaticTether {
     /// The quasi-static catenary tensions (without damping) of the last two steps, newest
     /// first, the warm start of the next solve (N); 0 for a step without the sag term.
     last_roots_n: [f64; 2],
+    /// The per-step constants of [`QuasiStaticTether::loads`], worked out once from `p`.
+    k: LoadConstants,
+}
+
+/// The parameters' products that [`QuasiStaticTether::loads`] takes every step, each the same
+/// left-to-right product of the same factors as written out there (so bitwise the same).
+#[derive(Debug, Clone, PartialEq)]
+struct LoadConstants {
+    /// 1 / EA (1/N).
+    inv_ea: f64,
+    /// The line's weight per metre (N/m).
+    weight_per_m_n: f64,
+    /// 0.5 rho Cd d: the drag per metre over |v_perp| v_perp, before the third (kg/m^2).
+    half_rho_cd_d: f64,
+    /// 0.125 rho Cd d: the lumped drag over L |v_perp| v_perp (kg/m^2).
+    eighth_rho_cd_d: f64,
+}
+
+impl LoadConstants {
+    fn of(p: &TetherParams) -> Self {
+        Self {
+            inv_ea: 1.0 / p.axial_stiffness_n,
+            weight_per_m_n: p.linear_density_kg_m * G_M_S2,
+            half_rho_cd_d: 0.5 * p.air_density_kg_m3 * p.drag_coefficient * p.diameter_m,
+            eighth_rho_cd_d: 0.125 * p.air_density_kg_m3 * p.drag_coefficient * p.diameter_m,
+        }
+    }
 }
 
 impl QuasiStaticTether {
@@ -41,6 +68,7 @@ impl QuasiStaticTether {
         Ok(Self {
             p: p.clone(),
             last_roots_n: [0.0; 2],
+            k: LoadConstants::of(p),
         })
     }
 
@@ -63,7 +91,7 @@ impl QuasiStaticTether {
     /// from the linear extrapolation of the last two roots (the tension is smooth at 1 ms), it
     /// takes one or two iterations (1.8 on average over the tasks' episodes).
     fn catenary_tension_n(&self, unwound_m: f64, geo_m: f64, sag_c: f64) -> f64 {
-        let inv_ea = 1.0 / self.p.axial_stiffness_n;
+        let inv_ea = self.k.inv_ea;
         let slack = unwound_m - geo_m;
         let [last, before] = self.last_roots_n;
         let mut t = if last > 0.0 && before > 0.0 {
@@ -97,6 +125,7 @@ impl QuasiStaticTether {
     #[inline]
     pub fn loads(&mut self, e: &TetherEnds) -> TetherLoads {
         let p = &self.p;
+        let k = &self.k;
         let rel = e.attach_ned_m - e.pulley_ned_m;
         let distance = rel.norm();
         let dir = if distance > 1e-9 {
@@ -113,11 +142,10 @@ impl QuasiStaticTether {
         // Apparent wind at the aircraft, without its component along the line.
         let v_app = e.wind_ned_m_s - e.attach_velocity_ned_m_s;
         let v_perp = v_app - dir * v_app.dot(&dir);
-        let weight_per_m = Vec3::new(0.0, 0.0, p.linear_density_kg_m * G_M_S2);
+        let weight_per_m = Vec3::new(0.0, 0.0, k.weight_per_m_n);
         // The apparent wind grows from the station to the aircraft: the mean of its square
         // along the line is a third of its square at the aircraft.
-        let drag_per_m = v_perp
-            * (0.5 * p.air_density_kg_m3 * p.drag_coefficient * p.diameter_m * v_perp.norm() / 3.0);
+        let drag_per_m = v_perp * (k.half_rho_cd_d * v_perp.norm() / 3.0);
         let load_per_m = weight_per_m + drag_per_m;
         let q_perp = (load_per_m - dir * load_per_m.dot(&dir)).norm();
         let sag_c = if p.model == TetherModel::Catenary {
@@ -143,13 +171,7 @@ impl QuasiStaticTether {
             }
         };
         let weight = weight_per_m * (0.5 * line_length);
-        let drag = v_perp
-            * (0.125
-                * p.air_density_kg_m3
-                * p.drag_coefficient
-                * p.diameter_m
-                * line_length
-                * v_perp.norm());
+        let drag = v_perp * (k.eighth_rho_cd_d * line_length * v_perp.norm());
         TetherLoads {
             tension_n: tension,
             tension_at_aircraft_n: tension,
