@@ -18,6 +18,10 @@ fn lag_gain(dt_s: f64, tau_s: f64) -> f64 {
 pub struct Servo {
     p: ServoParams,
     lag_gain: f64,
+    /// The second-order loop's gains, omega_n^2 (1/s^2) and 2 zeta omega_n (1/s), worked out
+    /// once: the same products as written out in the step, so bitwise the same.
+    stiffness_1_s2: f64,
+    damping_1_s: f64,
     lagged_command_rad: f64,
     position_rad: f64,
     rate_rad_s: f64,
@@ -28,6 +32,8 @@ impl Servo {
         Self {
             p: p.clone(),
             lag_gain: lag_gain(dt_s, p.lag_time_constant_s),
+            stiffness_1_s2: p.natural_frequency_rad_s * p.natural_frequency_rad_s,
+            damping_1_s: 2.0 * p.damping_ratio * p.natural_frequency_rad_s,
             lagged_command_rad: 0.0,
             position_rad: 0.0,
             rate_rad_s: 0.0,
@@ -40,9 +46,8 @@ impl Servo {
         let lim = self.p.position_limit_rad;
         self.lagged_command_rad +=
             self.lag_gain * (command_rad.clamp(-lim, lim) - self.lagged_command_rad);
-        let wn = self.p.natural_frequency_rad_s;
-        let accel = wn * wn * (self.lagged_command_rad - self.position_rad)
-            - 2.0 * self.p.damping_ratio * wn * self.rate_rad_s;
+        let accel = self.stiffness_1_s2 * (self.lagged_command_rad - self.position_rad)
+            - self.damping_1_s * self.rate_rad_s;
         let rl = self.p.rate_limit_rad_s;
         self.rate_rad_s = (self.rate_rad_s + accel * dt_s).clamp(-rl, rl);
         self.position_rad += self.rate_rad_s * dt_s;
