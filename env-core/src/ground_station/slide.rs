@@ -338,6 +338,17 @@ pub(crate) struct Slide {
     /// Position held before and after the profile (m).
     pub(crate) hold_position_m: f64,
     pub(crate) thermal: MotorThermal,
+    /// The last [`Slide::drive`] step, when it left the slide at rest where it was (see there).
+    rest: Option<RestStep>,
+}
+
+/// A step of [`Slide::drive`] that left the slide at rest where it was: the bits of what the step
+/// depends on (speed, position, speed reference, feed-forward, load, torque limit, step length)
+/// and the torque it gave.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RestStep {
+    inputs: [u64; 8],
+    torque_n_m: f64,
 }
 
 impl Slide {
@@ -349,6 +360,7 @@ impl Slide {
             phase: LaunchPhase::Waiting,
             hold_position_m: 0.0,
             thermal: MotorThermal::default(),
+            rest: None,
         }
     }
 
@@ -387,12 +399,32 @@ impl Slide {
         dt_s: f64,
     ) {
         let v = self.speed_m_s;
+        let limit = self.thermal.torque_limit_n_m(&p.motor);
+        let inputs = [
+            v,
+            self.position_m,
+            v_ref,
+            a_ref,
+            load.mass_kg,
+            load.force_along_rail_n,
+            limit,
+            dt_s,
+        ]
+        .map(f64::to_bits);
+        // The step is a function of these inputs (and of `p`, the station's fixed parameters).
+        // When the last step had the same ones and left the slide at rest where it was (the
+        // slide held at the rail's end through a flight), this one does the same bitwise: only
+        // the I2t model moves, with the same torque.
+        if let Some(rest) = self.rest.filter(|r| r.inputs == inputs) {
+            self.thermal.update(&p.motor, rest.torque_n_m, dt_s);
+            self.torque_n_m = rest.torque_n_m;
+            return;
+        }
         let r = p.pulley_radius_m;
         let mass = p.nominal_mass_kg() + load.mass_kg;
         let coulomb = p.friction_coefficient * (p.mass_kg + load.mass_kg) * G_M_S2;
         let external = load.force_along_rail_n - p.viscous_friction_n_s_m * v;
 
-        let limit = self.thermal.torque_limit_n_m(&p.motor);
         let command =
             (r * p.nominal_mass_kg() * (a_ref + (v_ref - v) / p.speed_loop_time_constant_s))
                 .clamp(-limit, limit);
@@ -434,6 +466,11 @@ impl Slide {
             v_new = v_new.min(0.0);
         }
         self.thermal.update(&p.motor, torque, dt_s);
+        let stayed = v_new.to_bits() == inputs[0] && s_new.to_bits() == inputs[1];
+        self.rest = stayed.then_some(RestStep {
+            inputs,
+            torque_n_m: torque,
+        });
         self.torque_n_m = torque;
         self.speed_m_s = v_new;
         self.position_m = s_new;
@@ -472,6 +509,37 @@ mod tests {
         assert!((s - p.planned_stop_m()).abs() < 1e-3, "{s}");
         assert_eq!(p.profile(tau).0, LaunchPhase::Holding);
         assert_eq!(p.profile(-1e-9).0, LaunchPhase::Waiting);
+    }
+
+    #[test]
+    fn a_step_at_rest_on_the_last_steps_inputs_is_the_full_step_bitwise() {
+        // Through a launch and the hold after it, each step against the same step computed in
+        // full (the rest step forgotten): the same state to the bit (Debug prints the sign of a
+        // zero), and the slide must come to rest so that the short path is taken.
+        let p = SlideParams::default();
+        let profile = LaunchProfile::new(&p);
+        let dt = 1e-3;
+        let mut s = Slide::at_start();
+        let mut short_steps = 0;
+        for i in 0..3000 {
+            let tau = f64::from(i) * dt - 0.1;
+            let load = if tau < 0.2 {
+                SlideLoad {
+                    mass_kg: 1.2,
+                    force_along_rail_n: 1.5,
+                }
+            } else {
+                SlideLoad::NONE
+            };
+            let mut full = s;
+            full.rest = None;
+            short_steps += usize::from(s.rest.is_some());
+            s.step(&p, profile.at(tau), load, dt);
+            full.step(&p, profile.at(tau), load, dt);
+            assert_eq!(format!("{s:?}"), format!("{full:?}"), "step {i}");
+        }
+        assert_eq!(s.phase, LaunchPhase::Holding);
+        assert!(short_steps > 1000, "{short_steps} steps at rest");
     }
 
     #[test]
