@@ -197,3 +197,16 @@ def test_the_readme_table_is_reproduced_from_the_shipped_files():
             f"{path.name}'s table is stale: regenerate it with "
             "python baselines/compare.py --random --write-docs"
         )
+
+
+@pytest.mark.slow
+def test_the_domain_randomised_experiment_scores_its_documented_hard_suite():
+    """baselines/models/README.md "Tried: domain randomisation": the one shipped seed trained
+    with tetherfly.zoo.DomainRandomization succeeds in 37 of the hard suite's 42 episodes (the
+    reference: 13), failing only at the tether limit."""
+    pytest.importorskip("stable_baselines3")
+    model = ROOT / "baselines" / "models" / "experiments" / "ppo-randomized-0" / "final_model.zip"
+    result = bm.evaluate(str(model), suite="hard", reps=200)
+    assert result["total"]["successes"] == 37
+    failures = {e["termination"] for e in result["episodes"] if not e["success"]}
+    assert failures == {"tether_limit"}
