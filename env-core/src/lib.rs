@@ -24,6 +24,7 @@ pub mod landing;
 pub mod measurements;
 pub mod metrics;
 pub mod mission;
+pub mod navigation;
 pub mod rng;
 pub mod sensors;
 pub mod sim;
