@@ -128,7 +128,7 @@ def test_the_constants_are_the_cores_values():
     assert _core.PLANTS == ["6dof", "simplified"]
     assert _core.ACTION_MODES == ["guidance", "surfaces"]
     assert _core.SENSOR_PRESETS == ["ideal", "prototype", "prototype_rtk"]
-    assert _core.POLICY_STATE_DIM == 12
+    assert _core.POLICY_STATE_DIM == 17
     assert "time_to_land_s" in _core.LANDING_METRIC_NAMES
     assert isinstance(_core.MODEL_VERSION, int)
     for name in [*_core.WIND_PRESETS, "random"]:

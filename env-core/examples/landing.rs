@@ -25,12 +25,21 @@ fn cycle(preset: &str) -> Result<CycleParams, Box<dyn std::error::Error>> {
     }
     let mut p = CycleParams::preset(preset)?;
     if let Ok(patch) = std::env::var("TETHERFLY_CYCLE_PATCH") {
+        let mut patch: serde_json::Value = serde_json::from_str(&patch)?;
+        // The landing's fields last, over `LandingParams::for_station` of the patched system
+        // (its geometry, and its navigation filter for the patched sensors).
+        let landing = patch.as_object_mut().and_then(|o| o.remove("landing"));
         let mut v = serde_json::to_value(&p)?;
-        if v["landing"].is_null() {
-            v["landing"] = serde_json::to_value(p.landing_params())?;
-        }
-        merge(&mut v, &serde_json::from_str(&patch)?);
+        merge(&mut v, &patch);
         p = serde_json::from_value(v)?;
+        if let Some(landing) = landing {
+            let mut v = serde_json::to_value(&p)?;
+            if v["landing"].is_null() {
+                v["landing"] = serde_json::to_value(p.landing_params())?;
+            }
+            merge(&mut v["landing"], &landing);
+            p = serde_json::from_value(v)?;
+        }
     }
     Ok(p)
 }

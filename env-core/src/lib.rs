@@ -40,4 +40,4 @@ pub use error::{Error, ParamError};
 /// The version of the model's numbers: the physics, the controller and the tasks. Bumped with
 /// every change that moves a simulated value; `tests/golden_digest.rs` fails when the numbers
 /// move without a bump, and the benchmark protocol carries it so that results are pinned to it.
-pub const MODEL_VERSION: u32 = 5;
+pub const MODEL_VERSION: u32 = 6;

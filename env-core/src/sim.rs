@@ -21,10 +21,11 @@ use crate::error::{Error, ParamError};
 use crate::frames::{Vec3, xyz_from_ned};
 use crate::ground_station::{GroundStation, Launcher, SlideLoad};
 use crate::measurements::{ControlInputs, GroundMeasurements, OnboardMeasurements};
+use crate::navigation::VerticalFilterParams;
 use crate::rng::{SimRng, sim_rng};
 use crate::sensors::Sensors;
 use crate::tether::{Tether, TetherEnds, TetherLoads};
-use crate::touchdown::Landing;
+use crate::touchdown::{Landing, LandingLink};
 use crate::trim::Trim;
 use crate::wind::Wind;
 use serde::{Deserialize, Serialize};
@@ -103,6 +104,8 @@ pub struct Simulation {
     tether_attached: bool,
     /// From the landing order on ([`Simulation::begin_landing`]).
     landing: Option<Landing>,
+    /// The last sensor sample (measured, true): the landing link's first report.
+    last_sample: Option<(OnboardMeasurements, OnboardMeasurements)>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -164,6 +167,7 @@ impl Simulation {
             last_wind_ned_m_s: Vec3::zeros(),
             tether_attached: true,
             landing: None,
+            last_sample: None,
         })
     }
 
@@ -373,23 +377,53 @@ impl Simulation {
             };
             (Vec3::zeros(), rubbing)
         };
-        if self.landing.is_some() {
-            // The landing link: the aircraft's distance from the pulley and its rate, while it
-            // flies (before the landing order the station never has one).
-            let link = flying.then(|| {
-                let rel_v = self.plant.velocity_ned_m_s()
-                    - self.launcher.rail_dir_ned() * self.gs.slide_speed_m_s();
-                (tether.distance_m, rel_v.dot(&tether.direction_ned))
+        let deck_along_m = self.deck_position().map(|d| d.along_m);
+        if let (Some(landing), Some(along_m)) = (&mut self.landing, deck_along_m) {
+            // The landing link: the aircraft's distance from the pulley and its rate, and its
+            // offset along the rails from the cradle's holding point with its rate, while it
+            // flies (before the landing order the station never has one), as the aircraft's
+            // report says them ([`LandingLink`]).
+            let link = landing.link.get_or_insert_with(|| {
+                LandingLink::new(
+                    VerticalFilterParams::for_sensors(&self.p.sensors).as_ref(),
+                    self.p.ground_station.landing.link_latency_s,
+                    dt,
+                    self.last_sample.as_ref(),
+                )
             });
-            self.gs.set_landing_link(link);
-            // And its offset along the rails from the cradle's holding point, with its rate.
-            let along = flying.then(|| {
-                let along_m = self.deck_position().unwrap_or_default().along_m;
-                let rail = self.launcher.rail_dir_ned();
-                let rate = self.plant.velocity_ned_m_s().dot(&rail) - self.gs.slide_speed_m_s();
-                (along_m, rate)
-            });
-            self.gs.set_landing_along(along);
+            let (p_air, v_air) = (self.plant.position_ned_m(), self.plant.velocity_ned_m_s());
+            let offset = link.offset(&p_air, &v_air);
+            let rail = self.launcher.rail_dir_ned();
+            let slide_v = rail * self.gs.slide_speed_m_s();
+            let (link, along) = match offset {
+                None => (
+                    (
+                        tether.distance_m,
+                        (v_air - slide_v).dot(&tether.direction_ned),
+                    ),
+                    (along_m, v_air.dot(&rail) - self.gs.slide_speed_m_s()),
+                ),
+                Some([dp, dv]) => {
+                    // The line's chord from the pulley to the reported attachment point.
+                    let chord = tether.direction_ned * tether.distance_m + dp;
+                    let d = chord.norm();
+                    let v = v_air + dv;
+                    let rate = if d > 0.0 {
+                        (v - slide_v).dot(&chord) / d
+                    } else {
+                        0.0
+                    };
+                    (
+                        (d, rate),
+                        (
+                            along_m + dp.dot(&rail),
+                            v.dot(&rail) - self.gs.slide_speed_m_s(),
+                        ),
+                    )
+                }
+            };
+            self.gs.set_landing_link(flying.then_some(link));
+            self.gs.set_landing_along(flying.then_some(along));
         }
         let accel = self
             .gs
@@ -478,9 +512,20 @@ impl Simulation {
     /// What the on-board sensors report now (draws the sensor noise from the simulation's RNG:
     /// call it once per controller sample).
     pub fn sample_measurements(&mut self) -> OnboardMeasurements {
-        let mut m = self.true_measurements();
+        let truth = self.true_measurements();
+        let mut m = truth;
         self.sensors.apply(&mut m, &mut self.rng);
+        if let Some(link) = self.landing.as_mut().and_then(|l| l.link.as_mut()) {
+            link.sample(&m, &truth);
+        }
+        self.last_sample = Some((m, truth));
         m
+    }
+
+    /// The vertical navigation filter's estimate the landing link's last report carried
+    /// (`None` before the order's first step or without a filter).
+    pub fn landing_link_estimate(&self) -> Option<crate::navigation::VerticalEstimate> {
+        self.landing.as_ref()?.link.as_ref()?.estimate()
     }
 
     pub fn ground_measurements(&self) -> GroundMeasurements {

@@ -4,6 +4,10 @@
 //! deck does not exist for the physics: the numbers of every flight without a landing are those
 //! of the model without it.
 
+mod link;
+
+pub(crate) use link::LandingLink;
+
 use serde::{Deserialize, Serialize};
 
 use crate::frames::{Vec3, wrap_pi};
@@ -70,6 +74,8 @@ pub(crate) struct Landing {
     pub(crate) latched: bool,
     /// Where the aircraft was at the start of the step (for the contact and the latch).
     at: DeckPosition,
+    /// The landing link's report, from the first step after the order.
+    pub(crate) link: Option<LandingLink>,
 }
 
 impl Landing {
@@ -84,6 +90,7 @@ impl Landing {
             },
             latched: false,
             at: DeckPosition::default(),
+            link: None,
         }
     }
 

@@ -54,6 +54,13 @@ const HISTORY: &[(u32, u64)] = &[
     // first reference jump by -10..+9 degrees): the landing tasks' guidance scenarios move,
     // the figure-of-eight, mission and surfaces scenarios keep version 4's digests.
     (5, 0xf021_0abc_e7fe_9262),
+    // 6: issue 17, the prototype's own sensors: the landing guidance reads the altitude and the
+    // climb rate through a vertical navigation filter designed for the sensors
+    // (`navigation.rs`; none with ideal sensors), and the landing link carries the aircraft's
+    // estimate 0.1 s late instead of the true state; the reference policy's state grows to 17.
+    // Only the landing tasks' scenarios move: the figure-of-eight, mission and coordinated
+    // scenarios keep version 5's digests (checked against main's table).
+    (6, 0xa16f_3780_6125_80e2),
 ];
 
 /// FNV-1a, 64 bit: tiny, stable and good enough to detect any change of the inputs.

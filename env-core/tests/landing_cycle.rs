@@ -40,16 +40,22 @@ fn calm_cycle_lands_on_the_cradle_within_the_touchdown_box() {
 #[test]
 fn a_latch_slower_than_the_catch_does_not_close_fast_and_the_landing_is_not_a_success() {
     let mut p = CycleParams::preset("calm").unwrap();
-    // The catch brings the aircraft onto the cradle 1.8 m/s faster than the slide (measured):
-    // a 0.5 m/s latch cannot close on the first pass.
-    p.mission.sim.deck.latch_speed_m_s = 0.5;
+    // The catch brings the aircraft onto the cradle 1.6-1.7 m/s faster than the slide
+    // (measured): a 0.3 m/s latch cannot close on the first pass. (A 0.5 m/s latch could not
+    // with the link on the true state; with the aircraft's report 0.1 s late the slide's speed
+    // comes to within 0.498 m/s of the aircraft's 0.09 s after the touchdown, and it closes.)
+    let latch_speed_m_s = 0.3;
+    p.mission.sim.deck.latch_speed_m_s = latch_speed_m_s;
     let c = run_cycle(&p, 1).unwrap();
     let r = &c.landing;
     assert!(r.outcome.is_some(), "{r:?}");
     assert_ne!(r.outcome, Some(LandingOutcome::Landed), "{r:?}");
-    assert!(r.events.touchdown.unwrap().speed_relative_to_slide_m_s > 0.5);
+    assert!(r.events.touchdown.unwrap().speed_relative_to_slide_m_s > latch_speed_m_s);
     if let Some(latch) = r.events.latch {
-        assert!(latch.speed_relative_to_slide_m_s <= 0.5, "{latch:?}");
+        assert!(
+            latch.speed_relative_to_slide_m_s <= latch_speed_m_s,
+            "{latch:?}"
+        );
     }
 }
 
@@ -118,8 +124,10 @@ fn the_final_comes_over_the_winch_on_the_takeoff_course_and_the_slide_catches_fo
     // heading along the take-off course (the deck judges the heading against it).
     let td = r.events.touchdown.expect("no touchdown");
     assert!(td.heading_error_rad.abs() < 0.1, "{td:?}");
-    let v = c.log.records.iter().find(|x| x.t_s >= td.t_s).unwrap();
-    assert!(v.velocity_xyz_m_s[0] > 8.0, "{v:?}");
+    // The aircraft's own velocity: the last record before the touchdown (from it on, on the
+    // cradle, it is the slide's).
+    let v = c.log.records.iter().rev().find(|x| x.t_s < td.t_s).unwrap();
+    assert!(!v.on_slide && v.velocity_xyz_m_s[0] > 8.0, "{v:?}");
     // The slide caught it running forward from its waiting travel near the rails' start, and
     // holds it at rest short of the rails' end.
     let latch = r.events.latch.unwrap();
@@ -272,4 +280,32 @@ fn the_flare_continues_the_finals_pitch_reference_in_the_side_wind() {
         let jump = (entry[1].pitch_ref_rad - entry[0].pitch_ref_rad).to_degrees();
         assert!(jump.abs() < 0.5, "{preset} {seed}: {jump} deg");
     }
+}
+
+/// Landed of calm cycles 1..=10 on the prototype's own sensors (0.5 m single-point GNSS),
+/// the guidance reading the altitude through its vertical navigation filter or raw.
+fn prototype_calm_landed(filter: bool) -> usize {
+    let mut p = CycleParams::preset("calm").unwrap();
+    p.mission.sim.sensors = tetherfly_core::sensors::SensorParams::prototype();
+    let mut lp = p.landing_params();
+    assert!(lp.vertical_filter.is_some(), "designed for the sensors");
+    if !filter {
+        lp.vertical_filter = None;
+    }
+    p.landing = Some(lp);
+    (1..=10)
+        .filter(|&seed| {
+            run_cycle(&p, seed).unwrap().landing.outcome == Some(LandingOutcome::Landed)
+        })
+        .count()
+}
+
+#[test]
+fn the_prototypes_own_sensors_land_through_the_vertical_navigation_filter() {
+    // Raw, the GNSS's 0.5 m scatter trips the flare about 1.2 m above the deck and the
+    // rollout up to 0.9 m above it (measured, examples/landing_sensing.rs): none of 10 lands;
+    // filtered, the flare starts about 0.3 m up, as with the RTK fix, and 4 of 10 land.
+    let (filtered, raw) = (prototype_calm_landed(true), prototype_calm_landed(false));
+    assert!(filtered >= 3, "filtered {filtered} of 10");
+    assert!(raw <= 1, "raw {raw} of 10");
 }

@@ -45,6 +45,7 @@ use super::high_level::Phase;
 use crate::error::ParamError;
 use crate::frames::{G_M_S2, wrap_pi};
 use crate::measurements::OnboardMeasurements;
+use crate::navigation::{VerticalEstimate, VerticalFilter};
 
 mod gains;
 mod params;
@@ -80,6 +81,10 @@ pub struct LandingGuidanceState {
     /// +1 right of the axis, -1 left.
     pub side: f64,
     pub path_integral_rad: f64,
+    /// The vertical navigation filter's state (`None` before its first sample, or without a
+    /// filter).
+    #[serde(default)]
+    pub vertical_estimate: Option<VerticalEstimate>,
 }
 
 /// The landing high level.
@@ -103,6 +108,8 @@ pub struct LandingGuidance {
     path_integral_rad: f64,
     /// Thrust gain K_m of eq. 15 (kg/m): the airspeed reference that asks a given thrust.
     k_m_kg_m: f64,
+    /// The altitude and climb rate the guidance reads (`LandingParams::vertical_filter`).
+    vertical_filter: Option<VerticalFilter>,
 }
 
 impl LandingGuidance {
@@ -127,6 +134,7 @@ impl LandingGuidance {
             side: 1.0,
             path_integral_rad: 0.0,
             k_m_kg_m: low.k_m_kg_m,
+            vertical_filter: params.vertical_filter.as_ref().map(VerticalFilter::new),
         })
     }
 
@@ -148,6 +156,7 @@ impl LandingGuidance {
             last_pitch_ref_rad: self.last_pitch_ref_rad,
             side: self.side,
             path_integral_rad: self.path_integral_rad,
+            vertical_estimate: self.vertical_filter.and_then(|f| f.state()),
         }
     }
 
@@ -160,6 +169,9 @@ impl LandingGuidance {
         self.last_pitch_ref_rad = s.last_pitch_ref_rad;
         self.side = s.side;
         self.path_integral_rad = s.path_integral_rad;
+        if let Some(f) = &mut self.vertical_filter {
+            f.set_state(s.vertical_estimate);
+        }
     }
 
     /// Starts the landing from the aircraft at `meas`: the outbound leg on its side of the axis.
@@ -171,6 +183,14 @@ impl LandingGuidance {
         self.captured = false;
         self.lateral_integral_m_s = 0.0;
         self.vertical_integral_m_s = None;
+        if let Some(f) = &mut self.vertical_filter {
+            f.set_state(None);
+        }
+    }
+
+    /// The vertical navigation filter's estimate of the last sample (`None` without a filter).
+    pub fn vertical_estimate(&self) -> Option<VerticalEstimate> {
+        self.vertical_filter.and_then(|f| f.state())
     }
 
     /// (x, y): along the axis from the touchdown point and across it (m).
@@ -228,8 +248,11 @@ impl LandingGuidance {
         }
     }
 
-    /// One sample: phase switches, then the references.
-    pub fn update(&mut self, meas: &OnboardMeasurements) -> LandingOutput {
+    /// One sample: phase switches, then the references. The altitude and the climb rate are
+    /// the vertical navigation filter's, when there is one.
+    pub fn update(&mut self, measured: &OnboardMeasurements) -> LandingOutput {
+        let filtered = self.vertical_filter.as_mut().map(|f| f.filtered(measured));
+        let meas = filtered.as_ref().unwrap_or(measured);
         let p = self.p;
         let [px, py, pz] = meas.position_xyz_m;
         let (x, y) = self.axis_coordinates(meas.position_xyz_m);

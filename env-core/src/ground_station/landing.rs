@@ -174,6 +174,14 @@ pub struct LandingStationParams {
     /// measured on the take-off course, 30 seeds a wind: front-wind landings 3 -> 11 of 30]
     /// (default: true)
     pub catch_along_rails: bool,
+    /// Latency of the landing link's reports (s): the aircraft's estimate of its position
+    /// and velocity reaches the station this late, and the station extrapolates its position
+    /// over it with its velocity (`touchdown::link`). [EST: a small UAV's telemetry radio,
+    /// e.g. a 433/915 MHz SiK radio (ArduPilot's "SiK Radio - Advanced Configuration": a
+    /// half-duplex, frequency-hopping time-division link, each end sending in its own window),
+    /// delivers a report within one window pair; no measured figure found, 0.1 s taken, the
+    /// pessimistic end of the 50-100 ms usually quoted for such links] (default: 0.1)
+    pub link_latency_s: f64,
 }
 
 impl Default for LandingStationParams {
@@ -199,6 +207,7 @@ impl Default for LandingStationParams {
             catch_on_link: true,
             winch_on_link: true,
             catch_along_rails: true,
+            link_latency_s: 0.1,
         }
     }
 }
@@ -256,6 +265,7 @@ impl LandingStationParams {
         check_positive(&f("slack_speed_m_s"), self.slack_speed_m_s, 100.0, "m/s")?;
         check_range(&f("min_speed_m_s"), self.min_speed_m_s, -100.0, 0.0, "m/s")?;
         check_range(&f("max_speed_m_s"), self.max_speed_m_s, 0.0, 100.0, "m/s")?;
+        check_range(&f("link_latency_s"), self.link_latency_s, 0.0, 1.0, "s")?;
         check_range(
             &f("end_margin_m"),
             self.end_margin_m,

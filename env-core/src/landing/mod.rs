@@ -175,6 +175,8 @@ pub struct Cycle {
     last: Guidance,
     events: MissionEvents,
     judge: LandingJudge,
+    /// The last sample's measurements.
+    measured: OnboardMeasurements,
 }
 
 impl Cycle {
@@ -208,6 +210,7 @@ impl Cycle {
             last: Guidance::default(),
             events: MissionEvents::default(),
             judge: LandingJudge::new(p.touchdown_box),
+            measured: OnboardMeasurements::default(),
         })
     }
 
@@ -233,6 +236,16 @@ impl Cycle {
         &self.events
     }
 
+    /// The last sample's measurements, as the sensors gave them.
+    pub fn measured(&self) -> &OnboardMeasurements {
+        &self.measured
+    }
+
+    /// The landing guidance (its phase, its navigation filter's estimate).
+    pub fn landing_guidance(&self) -> &LandingGuidance {
+        &self.guidance
+    }
+
     /// Orders the landing now: the station's landing mode, the landing guidance from the
     /// aircraft's position `meas`.
     pub fn order_landing(&mut self, meas: &OnboardMeasurements) {
@@ -247,6 +260,7 @@ impl Cycle {
     /// then judge the landing.
     pub fn sample(&mut self) -> Result<(), Error> {
         let meas = self.system.measure();
+        self.measured = meas;
         let inputs = if self.landing {
             self.landing_inputs(&meas)
         } else {
@@ -373,3 +387,6 @@ pub fn run_cycle(params: &CycleParams, seed: u64) -> Result<CycleLog, Error> {
         },
     })
 }
+
+#[cfg(test)]
+mod tests;

@@ -37,12 +37,14 @@ use crate::controller::{
     LandingGuidanceState, LowLevelController, Phase, Target, TurnSense,
 };
 use crate::measurements::ControlInputs;
+use crate::navigation::VerticalEstimate;
 
 /// Size of the encoded state of one environment ([`encode_state`]): the paper's high level
 /// (phase code, active target code, latch code), then the landing guidance's (active, phase
 /// code, captured, side, lateral integral, vertical integral present, vertical integral, last
-/// pitch reference, flight-path integral).
-pub const POLICY_STATE_DIM: usize = 12;
+/// pitch reference, flight-path integral, then its vertical navigation filter's: present,
+/// altitude, climb rate, acceleration correction, last vertical acceleration).
+pub const POLICY_STATE_DIM: usize = 17;
 
 /// The reference policy's memory for one environment.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -271,7 +273,9 @@ struct Decision {
 /// then the landing guidance's (see [`POLICY_STATE_DIM`]; zeros before the order).
 pub fn encode_state(s: &PolicyState) -> [f64; POLICY_STATE_DIM] {
     let h = &s.high;
-    let l = s.landing.map_or([0.0; 9], |l| {
+    let l = s.landing.map_or([0.0; 14], |l| {
+        let v = l.vertical_estimate;
+        let e = v.unwrap_or_default();
         [
             1.0,
             f64::from(l.phase.code()),
@@ -282,6 +286,11 @@ pub fn encode_state(s: &PolicyState) -> [f64; POLICY_STATE_DIM] {
             l.vertical_integral_m_s.unwrap_or(0.0),
             l.last_pitch_ref_rad,
             l.path_integral_rad,
+            f64::from(u8::from(v.is_some())),
+            e.altitude_m,
+            e.climb_rate_m_s,
+            e.accel_correction_m_s2,
+            e.accel_up_m_s2,
         ]
     });
     [
@@ -301,6 +310,11 @@ pub fn encode_state(s: &PolicyState) -> [f64; POLICY_STATE_DIM] {
         l[6],
         l[7],
         l[8],
+        l[9],
+        l[10],
+        l[11],
+        l[12],
+        l[13],
     ]
 }
 
@@ -332,7 +346,7 @@ pub fn decode_state(code: &[f64; POLICY_STATE_DIM]) -> Result<PolicyState, TaskE
         -1.0 => -1.0,
         _ => return Err(bad(6, "1 (right) or -1 (left)")),
     };
-    for i in [7, 9, 10, 11] {
+    for i in [7, 9, 10, 11, 13, 14, 15, 16] {
         if !code[i].is_finite() {
             return Err(bad(i, "a finite number"));
         }
@@ -347,6 +361,12 @@ pub fn decode_state(code: &[f64; POLICY_STATE_DIM]) -> Result<PolicyState, TaskE
             vertical_integral_m_s: flag(8)?.then_some(code[9]),
             last_pitch_ref_rad: code[10],
             path_integral_rad: code[11],
+            vertical_estimate: flag(12)?.then_some(VerticalEstimate {
+                altitude_m: code[13],
+                climb_rate_m_s: code[14],
+                accel_correction_m_s2: code[15],
+                accel_up_m_s2: code[16],
+            }),
         }),
     })
 }
@@ -406,6 +426,12 @@ mod tests {
             last_pitch_ref_rad: 0.05,
             side: -1.0,
             path_integral_rad: 0.01,
+            vertical_estimate: Some(VerticalEstimate {
+                altitude_m: 1.6,
+                climb_rate_m_s: -0.7,
+                accel_correction_m_s2: 0.02,
+                accel_up_m_s2: -0.1,
+            }),
         };
         // The paper's controller's phases; the landing's belong to the landing guidance.
         for phase in Phase::ALL.into_iter().filter(|p| !p.is_landing()) {
@@ -416,6 +442,7 @@ mod tests {
                         Some(landing),
                         Some(LandingGuidanceState {
                             vertical_integral_m_s: None,
+                            vertical_estimate: None,
                             ..landing
                         }),
                     ] {
@@ -447,6 +474,8 @@ mod tests {
             (6, 0.0),
             (7, f64::NAN),
             (8, -1.0),
+            (12, 0.5),
+            (14, f64::INFINITY),
         ] {
             let mut c = good;
             c[index] = value;

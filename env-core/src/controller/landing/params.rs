@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ParamError, check_positive, check_range};
+use crate::navigation::VerticalFilterParams;
 
 /// How far beyond the waiting cradle, along the final, [`LandingParams::for_station`] puts the
 /// touchdown point (m): the slide's run-up, so that the cradle, started by the catch as the
@@ -175,6 +176,11 @@ pub struct LandingParams {
     pub k_phi_1_s: f64,
     /// Minimum turn radius R_min of eq. 25 (m). [PAPER Table II] (default: 20)
     pub min_turn_radius_m: f64,
+    /// The vertical navigation filter through which the guidance reads the altitude and the
+    /// climb rate ([`crate::navigation`]); `None` reads the GNSS's as they come. [DERIVED:
+    /// [`LandingParams::for_station`] designs it for the station's sensors
+    /// ([`VerticalFilterParams::for_sensors`]): none with ideal sensors] (default: None)
+    pub vertical_filter: Option<VerticalFilterParams>,
 }
 
 impl Default for LandingParams {
@@ -218,6 +224,7 @@ impl Default for LandingParams {
             capture_course_rad: 0.35,
             k_phi_1_s: 1.0,
             min_turn_radius_m: 20.0,
+            vertical_filter: None,
         }
     }
 }
@@ -237,7 +244,8 @@ impl LandingParams {
     }
 
     /// The defaults with the geometry of the station in `sim`: the rails' course, the cradle's
-    /// holding point at the slide's waiting position, the deck's height.
+    /// holding point at the slide's waiting position, the deck's height; and the vertical
+    /// navigation filter for its sensors.
     pub fn for_station(sim: &crate::sim::SimParams) -> Self {
         let l = &sim.launcher;
         let g = sim.takeoff_course_rad;
@@ -256,6 +264,7 @@ impl LandingParams {
                 l.rail_height_m + l.cradle_offset_m[1],
             ],
             rollout_pitch_rad: l.cradle_pitch_rad,
+            vertical_filter: VerticalFilterParams::for_sensors(&sim.sensors),
             ..Self::default()
         }
     }
@@ -473,6 +482,8 @@ impl LandingParams {
             "rad",
         )?;
         check_positive(&f("k_phi_1_s"), self.k_phi_1_s, 100.0, "1/s")?;
-        check_positive(&f("min_turn_radius_m"), self.min_turn_radius_m, 1.0e3, "m")
+        check_positive(&f("min_turn_radius_m"), self.min_turn_radius_m, 1.0e3, "m")?;
+        self.vertical_filter
+            .map_or(Ok(()), |v| v.validate("landing.vertical_filter"))
     }
 }
